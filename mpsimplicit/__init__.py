@@ -1,0 +1,36 @@
+"""mpsimplicit: Moving Particle Semi-implicit simulation of free-surface hydraulic flows.
+
+Three layers of API:
+
+- one line: ``mpsimplicit.run("dam-break", out="run1", l0=0.004, t_end=1.0)``
+- model + simulation: ``model, config = mpsimplicit.cases.build("hydrostatic")``, then
+  ``Simulation(model, t_end=1.0, output_interval=0.05, path="out.h5").run()``
+- pieces: :mod:`mpsimplicit.operators`, :mod:`mpsimplicit.pressure.implicit` (assemble, solve)
+"""
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+from pathlib import Path
+
+from .io import read
+from .model import BlowUpError, Boundary, Model
+from .parameters import ConfigError
+from .simulation import Simulation
+
+
+def run(case: str, out=None, progress: bool = False, **overrides):
+    """Build case ``case`` with parameter ``overrides``, run it and return the
+    :class:`~mpsimplicit.io.Results` (or the finished :class:`Simulation` when ``out`` is
+    None). Output goes to ``out/<case>.h5``."""
+    from . import cases
+
+    model, config = cases.build(case, **overrides)
+    path = None if out is None else Path(out) / f"{case}.h5"
+    sim = Simulation(model, config["t_end"], config["output_interval"], path=path, case=case,
+                     config=config, progress=progress).run()
+    return sim if path is None else read(path)
+
+
+__all__ = ["run", "read", "Model", "Boundary", "Simulation", "BlowUpError", "ConfigError",
+           "__version__"]

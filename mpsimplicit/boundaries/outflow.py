@@ -1,0 +1,21 @@
+"""Free outflow: fluid particles past a section are removed and counted."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..particles import FLUID
+
+
+@dataclass(frozen=True)
+class Outflow:
+    """Remove fluid particles with ``sign * (x[axis] - position) > 0``."""
+
+    axis: int
+    position: float
+    sign: float = 1.0
+
+    def leaving(self, state) -> np.ndarray:
+        """Boolean (N,) of fluid particles past the section."""
+        return (state.kind == FLUID) & (self.sign * (state.x[:, self.axis] - self.position) > 0)

@@ -1,0 +1,93 @@
+"""Dam break of Koshizuka & Oka (1996): a water column L x 2L collapses in a 4L tank.
+
+Defaults: L = 0.146 m, l0 = L/30 (about 1,800 fluid particles); 1 s of flow runs in about a
+minute on two cores. ``compare()`` returns the surge front against the Koshizuka et al.
+(1995) experiment and the original MPS result.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..model import Boundary, Model
+from ..parameters import ConfigError, Parameter as P
+from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
+
+NAME = "dam-break"
+PARAMETERS = [
+    P("column_width", "float", 0.146, "m", "water column width L", 0.0, low_open=True),
+    P("column_height", "float", 0.292, "m", "water column height", 0.0, low_open=True),
+    P("tank_width", "float", 0.584, "m", "tank width", 0.0, low_open=True),
+    P("tank_height", "float", 0.584, "m", "height of the tank walls", 0.0, low_open=True),
+]
+DEFAULTS = {"l0": 0.146 / 30, "t_end": 1.0, "output_interval": 0.01}
+DATA = Path(__file__).resolve().parent.parent / "data"
+
+
+def build(config: dict) -> Model:
+    l0 = config["l0"]
+    L, Hc = config["column_width"], config["column_height"]
+    W, Ht = config["tank_width"], config["tank_height"]
+    if L > W:
+        raise ConfigError(f"column_width = {L} m exceeds tank_width = {W} m: the fluid block "
+                          f"must lie inside the tank")
+    if Hc > Ht:
+        raise ConfigError(f"column_height = {Hc} m exceeds tank_height = {Ht} m: the fluid "
+                          f"block must lie inside the tank")
+    if min(L, Hc) < l0:
+        raise ConfigError(f"l0 = {l0} m is larger than the water column ({L} x {Hc} m)")
+    re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    nl = layers_needed(re_max, l0)
+    walls, planes = tank([W], Ht, l0, nl)
+    water = fluid_block([L, Hc], l0)
+    state = ParticleState.concatenate([walls, water])
+    pad = (nl + 2) * l0
+    boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
+                        domain_hi=np.array([W + pad, 3 * Ht]))
+    return Model(state, boundary, config)
+
+
+def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:
+    """Largest x of a fluid particle with at least ``min_neighbors`` fluid neighbours within
+    ``2 l0`` (lone spray does not count) [m]."""
+    from scipy.spatial import cKDTree
+
+    xf = x[kind == FLUID]
+    counts = cKDTree(xf).query_ball_point(xf, 2 * l0, return_length=True) - 1
+    ok = counts >= min_neighbors
+    return float(xf[ok, 0].max()) if ok.any() else float("nan")
+
+
+def load_reference(name: str) -> np.ndarray:
+    """Reference curve (2 columns) from the package data; the file's first line is its source."""
+    return np.loadtxt(DATA / name, delimiter=",", comments="#", skiprows=2)
+
+
+def front_series(results):
+    """(T, Z) with ``T = t sqrt(2g/L)``, ``Z = front/L``."""
+    cfg = results.config
+    L, l0 = cfg["column_width"], cfg["l0"]
+    g = abs(cfg["body_force"][-1])
+    T, Z = [], []
+    for fr in results:
+        T.append(fr.time * np.sqrt(2 * g / L))
+        Z.append(surge_front(fr.x, fr.kind, l0) / L)
+    return np.array(T), np.array(Z)
+
+
+def compare(results, T_max: float = 2.7) -> dict:
+    """Surge front against the original MPS result (mean relative deviation) and the
+    Koshizuka et al. (1995) experiment (mean absolute relative deviation), for T <= T_max."""
+    T, Z = front_series(results)
+    out = {"T": T.tolist(), "Z": Z.tolist()}
+    for key, fname in (("mps", "koshizuka_oka_1996_mps_front.csv"),
+                       ("experiment", "koshizuka_1995_experiment_front.csv")):
+        ref = load_reference(fname)
+        sel = (ref[:, 0] <= T_max) & (ref[:, 0] <= T.max())
+        z_sim = np.interp(ref[sel, 0], T, Z)
+        rel = (z_sim - ref[sel, 1]) / ref[sel, 1]
+        out[f"{key}_mean_deviation"] = float(np.mean(rel))
+        out[f"{key}_mean_abs_deviation"] = float(np.mean(np.abs(rel)))
+        out[f"{key}_points"] = int(sel.sum())
+    return out

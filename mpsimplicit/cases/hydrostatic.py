@@ -1,0 +1,73 @@
+"""Still water in a tank (2D or 3D): the pressure must settle to ``rho g (H - y)``.
+
+Runs in about 10 s for 1 s of flow at the defaults (2D, l0 = H/30, 1,800 fluid particles).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import Boundary, Model
+from ..parameters import ConfigError, Parameter as P
+from ..particles import FLUID, WALL, ParticleState, fluid_block, layers_needed, tank
+
+NAME = "hydrostatic"
+PARAMETERS = [
+    P("dim", "int", 2, "-", "spatial dimension", 2, 3),
+    P("water_depth", "float", 0.3, "m", "still-water depth H", 0.0, low_open=True),
+    P("tank_width", "float", 0.6, "m", "tank width (x)", 0.0, low_open=True),
+    P("tank_depth", "float", 0.1, "m", "tank extent along y (3D only)", 0.0, low_open=True),
+    P("tank_height", "float", 0.45, "m", "height of the side walls", 0.0, low_open=True),
+]
+DEFAULTS = {"l0": 0.01, "t_end": 1.0, "output_interval": 0.02}
+
+
+def build(config: dict) -> Model:
+    """Tank of ``tank_width`` filled to ``water_depth``; gravity along the last axis."""
+    d, l0, H = config["dim"], config["l0"], config["water_depth"]
+    if H > config["tank_height"]:
+        raise ConfigError(f"water_depth = {H} m exceeds tank_height = "
+                          f"{config['tank_height']} m: the water must fit in the tank")
+    lateral = [config["tank_width"]] + ([config["tank_depth"]] if d == 3 else [])
+    re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    nl = layers_needed(re_max, l0)
+    walls, planes = tank(lateral, config["tank_height"], l0, nl)
+    water = fluid_block(lateral + [H], l0)
+    state = ParticleState.concatenate([walls, water])
+    pad = (nl + 2) * l0
+    hi = np.array(lateral + [2 * config["tank_height"]]) + pad
+    boundary = Boundary(planes, domain_lo=np.full(d, -pad), domain_hi=hi)
+    cfg = dict(config)
+    if len(cfg["body_force"]) != d:
+        cfg["body_force"] = [0.0] * (d - 1) + [-9.81]
+    return Model(state, boundary, cfg)
+
+
+def compare(results, t_from: float = 0.5) -> dict:
+    """Time-averaged pressure of the floor wall particles (away from the side walls) against
+    ``rho g H``, over the frames with ``t >= t_from``."""
+    cfg = results.config
+    H, l0, rho = cfg["water_depth"], cfg["l0"], cfg["rho"]
+    g = abs(cfg["body_force"][-1]) if len(cfg["body_force"]) == cfg["dim"] else 9.81
+    ref = rho * g * H
+    vals, errs = [], []
+    for fr in results:
+        if fr.time < t_from - 1e-12:
+            continue
+        floor = ((fr.kind == WALL) & (np.abs(fr.x[:, -1] + 0.5 * l0) < 0.1 * l0)
+                 & np.all((fr.x[:, :-1] > 3 * l0)
+                          & (fr.x[:, :-1] < np.array(_lateral(cfg)) - 3 * l0), axis=1))
+        vals.append(fr.p[floor].mean())
+        fl = fr.kind == FLUID
+        y_top = H - 0.5 * l0
+        exact = rho * g * np.maximum(y_top - fr.x[fl, -1], 0.0)
+        errs.append(np.sqrt(np.sum((fr.p[fl] - exact) ** 2) / np.sum(exact**2)))
+    if not vals:
+        raise ValueError(f"no frames after t = {t_from} s to average")
+    p_bottom = float(np.mean(vals))
+    return {"bottom_pressure": p_bottom, "reference": ref,
+            "bottom_relative_error": abs(p_bottom - ref) / ref,
+            "profile_rrmse": float(np.mean(errs)), "frames": len(vals)}
+
+
+def _lateral(cfg):
+    return [cfg["tank_width"]] + ([cfg["tank_depth"]] if cfg["dim"] == 3 else [])

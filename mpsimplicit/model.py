@@ -1,0 +1,149 @@
+"""The model: particle state, physics choices and boundaries. It computes, never writes files.
+
+Notation glossary: ``l0`` particle spacing [m]; ``re`` effective radius (given as a multiple
+of ``l0``, stored in m); ``n0``, ``lambda`` lattice constants per radius; the PPE matrix is
+``-lap`` (symmetric positive definite), with free-surface particles as Dirichlet ``p = 0``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import operators as ops
+from .boundaries import PlaneWalls
+from .neighbors import NeighborList
+from .parameters import SOLVER, ConfigError, validate
+from .particles import FLUID, ParticleState
+from .pressure.implicit import AMGCG, SOURCES
+from .time_integration import semi_implicit, timestep
+from .weights import get_weight, lattice_constants
+
+
+class BlowUpError(RuntimeError):
+    """The run became invalid (NaN, or particles outside the domain)."""
+
+
+@dataclass
+class Boundary:
+    """Boundary description of a case.
+
+    planes : walls for the bounce (``particles.Plane``); period : (d,) period length per axis
+    (0: not periodic); period_lo : (d,) start of each periodic interval; outflows :
+    ``boundaries.Outflow`` sections; domain_lo, domain_hi : (d,) box outside which a particle
+    means the run blew up.
+    """
+
+    planes: list
+    domain_lo: np.ndarray
+    domain_hi: np.ndarray
+    period: np.ndarray | None = None
+    period_lo: np.ndarray | None = None
+    outflows: list = field(default_factory=list)
+
+
+class Model:
+    """Semi-implicit MPS model.
+
+    Parameters
+    ----------
+    state : ParticleState
+    boundary : Boundary
+    config : dict
+        Solver parameters (see :data:`mpsimplicit.parameters.SOLVER`); missing keys take
+        their defaults, unknown keys are rejected.
+    """
+
+    def __init__(self, state: ParticleState, boundary: Boundary, config: dict | None = None):
+        known = {p.name for p in SOLVER}
+        cfg = validate(SOLVER, {k: v for k, v in (config or {}).items() if k in known})
+        self.config = cfg
+        self.state = state
+        d = state.dim
+        self.l0 = l0 = cfg["l0"]
+        self.rho, self.nu = cfg["rho"], cfg["nu"]
+        if len(cfg["body_force"]) != d:
+            raise ConfigError(f"body_force = {cfg['body_force']} has {len(cfg['body_force'])} "
+                              f"components; this case is {d}D, give {d}")
+        self.body_force = np.array(cfg["body_force"], dtype=float)
+        self.weight = get_weight(cfg["weight"])
+        self.c_density = lattice_constants(self.weight, cfg["re_density"] * l0, l0, d)
+        self.c_gradient = lattice_constants(self.weight, cfg["re_gradient"] * l0, l0, d)
+        self.c_laplacian = lattice_constants(self.weight, cfg["re_laplacian"] * l0, l0, d)
+        self.source = cfg["source"]
+        self.source_gamma = cfg["source_gamma"]
+        self.source_needs_old_density = self.source == "tanaka_masunaga"
+        if self.source not in SOURCES:
+            raise ConfigError(f"unknown source {self.source!r}; choose {', '.join(SOURCES)}")
+        self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
+        self.compressibility = cfg["compressibility"]
+        self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"])
+        self.collision_distance = cfg["collision_distance"] * l0
+        self.restitution = cfg["restitution"]
+        self.boundary = boundary
+        self.period = (np.zeros(d) if boundary.period is None
+                       else np.asarray(boundary.period, dtype=float))
+        self.period_lo = (np.zeros(d) if boundary.period_lo is None
+                          else np.asarray(boundary.period_lo, dtype=float))
+        self.walls = PlaneWalls(boundary.planes, d, depth=2.0 * l0)
+        re_max = max(self.c_density.re, self.c_gradient.re, self.c_laplacian.re)
+        self.neighbors = NeighborList(re_max, cfg["skin"] * l0, self.period, self.period_lo)
+        self.removed = 0
+        self.timers: dict[str, float] = {}
+        self._fluid_rows = None
+
+    # -- bookkeeping ---------------------------------------------------------------------
+    @property
+    def fluid_rows(self) -> np.ndarray:
+        """Indices of fluid particles (cached until the particle set changes)."""
+        if self._fluid_rows is None or self._fluid_rows_n != self.state.n:
+            self._fluid_rows = np.flatnonzero(self.state.kind == FLUID).astype(np.int64)
+            self._fluid_rows_n = self.state.n
+        return self._fluid_rows
+
+    def geometry(self) -> ops.Geometry:
+        """Positions + the current neighbour list, for operator calls."""
+        return ops.Geometry.of(self.state.x, self.neighbors)
+
+    def remove_outflow(self) -> int:
+        """Remove fluid particles past the outflow sections; returns how many."""
+        if not self.boundary.outflows:
+            return 0
+        leaving = np.zeros(self.state.n, dtype=bool)
+        for o in self.boundary.outflows:
+            leaving |= o.leaving(self.state)
+        k = int(leaving.sum())
+        if k:
+            self.state = self.state.take(np.flatnonzero(~leaving))
+            self.neighbors.invalidate()
+            self._fluid_rows = None
+            self.removed += k
+        return k
+
+    # -- stepping ------------------------------------------------------------------------
+    def time_step(self) -> float:
+        """The next time step [s] from the CFL and viscous limits (or the fixed ``dt``)."""
+        c = self.config
+        return timestep.stable_dt(self.state.u[self.fluid_rows], self.l0, self.nu, c["cfl"],
+                                  c["visc_number"], c["dt_max"], c["dt"])
+
+    def step(self, dt: float):
+        """Advance one semi-implicit step; returns :class:`StepInfo`."""
+        return semi_implicit.step(self, dt)
+
+    def check_health(self, step: int, t: float):
+        """Raise :class:`BlowUpError` naming step, time and particles if the state is bad."""
+        s = self.state
+        bad = ~(np.isfinite(s.x).all(axis=1) & np.isfinite(s.u).all(axis=1)
+                & np.isfinite(s.p))
+        if bad.any():
+            ids = s.id[bad][:10]
+            raise BlowUpError(f"blow-up at step {step}, t = {t:.6g} s: non-finite values in "
+                              f"{int(bad.sum())} particles (ids {ids.tolist()})")
+        lo, hi = self.boundary.domain_lo, self.boundary.domain_hi
+        out = ((s.x < lo) | (s.x > hi)).any(axis=1)
+        if out.any():
+            i = np.flatnonzero(out)[:10]
+            raise BlowUpError(f"blow-up at step {step}, t = {t:.6g} s: {int(out.sum())} "
+                              f"particles left the domain {lo.tolist()}..{hi.tolist()} m "
+                              f"(ids {s.id[i].tolist()}, at {np.round(s.x[i], 4).tolist()})")

@@ -1,0 +1,129 @@
+"""Compiled cell-list neighbour search producing a CSR list with both directions of a pair.
+
+Inputs are arrays and numbers only. ``period[k] > 0`` marks axis ``k`` periodic with that
+length (minimum-image distances); ``period[k] == 0`` means not periodic.
+"""
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, inline="always")
+def disp(x, i, j, k, period):
+    """Component ``k`` of ``x_j - x_i`` with the minimum-image convention."""
+    dx = x[j, k] - x[i, k]
+    L = period[k]
+    if L > 0.0:
+        dx -= L * np.floor(dx / L + 0.5)
+    return dx
+
+
+@njit(cache=True, inline="always")
+def dist2(x, i, j, period):
+    """Squared minimum-image distance between particles ``i`` and ``j``."""
+    s = 0.0
+    for k in range(x.shape[1]):
+        dx = disp(x, i, j, k, period)
+        s += dx * dx
+    return s
+
+
+@njit(cache=True)
+def bin_particles(x, lo, cell, ncell, period):
+    """Counting sort of particles by cell. Returns ``(cell_of, start, order)``."""
+    n, d = x.shape
+    cell_of = np.empty(n, dtype=np.int64)
+    total = 1
+    for k in range(d):
+        total *= ncell[k]
+    for i in range(n):
+        lin = 0
+        for k in range(d):
+            c = int(np.floor((x[i, k] - lo[k]) / cell[k]))
+            if period[k] > 0.0:
+                c = c % ncell[k]
+            else:
+                c = min(max(c, 0), ncell[k] - 1)
+            lin = lin * ncell[k] + c
+        cell_of[i] = lin
+    start = np.zeros(total + 1, dtype=np.int64)
+    for i in range(n):
+        start[cell_of[i] + 1] += 1
+    for c in range(total):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cell_of[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    return cell_of, start, order
+
+
+@njit(cache=True, inline="always")
+def _neighbor_cell(lin, off, ncell, period, d):
+    """Linear index of the cell at offset ``off`` from cell ``lin``; -1 if outside."""
+    out = 0
+    stride = 1
+    rem = lin
+    for k in range(d - 1, -1, -1):
+        c = rem % ncell[k]
+        rem //= ncell[k]
+        c += off[k]
+        if period[k] > 0.0:
+            c %= ncell[k]
+        elif c < 0 or c >= ncell[k]:
+            return -1
+        out += c * stride
+        stride *= ncell[k]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def count_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, counts):
+    n, d = x.shape
+    for i in prange(n):
+        c = 0
+        for o in range(offsets.shape[0]):
+            nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
+            if nc < 0:
+                continue
+            for q in range(start[nc], start[nc + 1]):
+                j = order[q]
+                if j != i and dist2(x, i, j, period) < cutoff2:
+                    c += 1
+        counts[i] = c
+
+
+@njit(cache=True, parallel=True)
+def fill_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, indptr, indices):
+    n, d = x.shape
+    for i in prange(n):
+        pos = indptr[i]
+        for o in range(offsets.shape[0]):
+            nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
+            if nc < 0:
+                continue
+            for q in range(start[nc], start[nc + 1]):
+                j = order[q]
+                if j != i and dist2(x, i, j, period) < cutoff2:
+                    indices[pos] = j
+                    pos += 1
+        indices[indptr[i]:pos].sort()
+
+
+@njit(cache=True, parallel=True)
+def max_displacement2(x, x_ref, period):
+    """Largest squared minimum-image displacement between ``x`` and ``x_ref``."""
+    n = x.shape[0]
+    d = x.shape[1]
+    best = np.zeros(n)
+    for i in prange(n):
+        s = 0.0
+        for k in range(d):
+            dx = x[i, k] - x_ref[i, k]
+            L = period[k]
+            if L > 0.0:
+                dx -= L * np.floor(dx / L + 0.5)
+            s += dx * dx
+        best[i] = s
+    return best.max() if n > 0 else 0.0

@@ -1,0 +1,100 @@
+"""The neighbour list: one CSR structure shared by every operator and the PPE matrix.
+
+Format
+------
+``indptr`` (N+1,) int64 and ``indices`` (nnz,) int64: the neighbours of particle ``i`` are
+``indices[indptr[i]:indptr[i+1]]``, sorted ascending, ``i`` itself excluded, and every pair
+appears in both rows. A pair is listed when its (minimum-image) distance is below
+``cutoff = re_max + skin``. Operators evaluate ``w(r, re)``, which is zero beyond their own
+radius, so a list built with a skin stays valid until some particle has moved by more than
+``skin / 2`` since the build (Verlet's rule); :meth:`NeighborList.update` rebuilds only then.
+"""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from . import _jit
+
+
+class NeighborList:
+    """Cell-list neighbour search with a Verlet skin.
+
+    Parameters
+    ----------
+    re_max : float
+        Largest operator radius [m].
+    skin : float
+        Extra search distance [m]; the list is rebuilt once a particle moved ``skin / 2``.
+    period : (d,) array
+        Period length per axis [m], 0 where the axis is not periodic.
+    period_lo : (d,) array
+        Lower bound of the periodic interval per axis [m] (ignored on other axes).
+    """
+
+    def __init__(self, re_max: float, skin: float, period, period_lo=None):
+        self.re_max = float(re_max)
+        self.skin = float(skin)
+        self.cutoff = self.re_max + self.skin
+        self.period = np.asarray(period, dtype=np.float64)
+        d = self.period.size
+        self.period_lo = np.zeros(d) if period_lo is None else np.asarray(period_lo, float)
+        for k in range(d):
+            if self.period[k] > 0 and self.period[k] < 3 * self.cutoff:
+                raise ValueError(f"periodic length {self.period[k]:g} m on axis {k} must be at "
+                                 f"least 3 x (re_max + skin) = {3 * self.cutoff:g} m")
+        self.offsets = np.array(list(itertools.product((-1, 0, 1), repeat=d)), dtype=np.int64)
+        self.indptr = None
+        self.indices = None
+        self.x_ref = None
+        self.builds = 0
+        self.valid = False
+
+    def invalidate(self):
+        """Force a rebuild on the next :meth:`update` (after particles were added/removed)."""
+        self.valid = False
+
+    def update(self, x: np.ndarray) -> bool:
+        """Rebuild if needed for positions ``x``; returns True when it rebuilt."""
+        if self.valid and self.x_ref.shape == x.shape:
+            moved2 = _jit.max_displacement2(x, self.x_ref, self.period)
+            if moved2 < (0.5 * self.skin) ** 2:
+                return False
+        self.build(x)
+        return True
+
+    def build(self, x: np.ndarray):
+        """Build the list for positions ``x`` (N, d)."""
+        n, d = x.shape
+        lo = np.empty(d)
+        cell = np.empty(d)
+        ncell = np.empty(d, dtype=np.int64)
+        for k in range(d):
+            if self.period[k] > 0:
+                lo[k] = self.period_lo[k]
+                ncell[k] = int(self.period[k] // self.cutoff)
+                cell[k] = self.period[k] / ncell[k]
+            else:
+                lo[k] = x[:, k].min() if n else 0.0
+                span = (x[:, k].max() - lo[k]) if n else 0.0
+                ncell[k] = max(1, int(span // self.cutoff) + 1)
+                cell[k] = self.cutoff
+        cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
+        counts = np.empty(n, dtype=np.int64)
+        c2 = self.cutoff**2
+        _jit.count_pairs(x, cell_of, start, order, ncell, self.offsets, self.period, c2, counts)
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        indices = np.empty(indptr[-1], dtype=np.int64)
+        _jit.fill_pairs(x, cell_of, start, order, ncell, self.offsets, self.period, c2,
+                        indptr, indices)
+        self.indptr, self.indices = indptr, indices
+        self.x_ref = x.copy()
+        self.builds += 1
+        self.valid = True
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of stored (directed) pairs."""
+        return int(self.indices.size)

@@ -1,0 +1,169 @@
+"""Self-describing parameters: name, SI unit, meaning, valid range, default.
+
+The one table of solver parameters (:data:`SOLVER`) and each case's geometry table drive
+validation, ``mpsimplicit list`` and the reference docs. Radii are given as multiples of
+``l0``. Unknown keys, wrong types and out-of-range values raise :class:`ConfigError` naming
+the key, the value and what is allowed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+
+class ConfigError(ValueError):
+    """Invalid configuration: the message names the parameter and the valid range."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    type: str                 # "float", "int", "str", "vector"
+    default: object
+    unit: str
+    meaning: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False    # True: value must be > low (else >= low)
+    high_open: bool = False
+    choices: tuple = field(default=())
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.low is None and self.high is None:
+            return f"any {self.type}"
+        lo = "" if self.low is None else f"{self.low:g} {'<' if self.low_open else '<='} "
+        hi = "" if self.high is None else f" {'<' if self.high_open else '<='} {self.high:g}"
+        return f"{lo}{self.name}{hi}"
+
+    def parse(self, value):
+        """Convert ``value`` (possibly a CLI string) and check it."""
+        try:
+            v = self._convert(value)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{self.name} = {value!r}: expected a {self.type} "
+                              f"({self.allowed()}) [{self.unit}]") from None
+        self.check(v)
+        return v
+
+    def _convert(self, value):
+        if self.type == "float":
+            if isinstance(value, bool):
+                raise TypeError
+            v = float(value)
+            if not math.isfinite(v):
+                raise ValueError
+            return v
+        if self.type == "int":
+            if isinstance(value, bool):
+                raise TypeError
+            if isinstance(value, str):
+                return int(value)
+            if float(value) != int(value):
+                raise ValueError
+            return int(value)
+        if self.type == "str":
+            if not isinstance(value, str):
+                raise TypeError
+            return value
+        if self.type == "vector":
+            if isinstance(value, str):
+                value = [s for s in value.strip("[]() ").split(",") if s.strip()]
+            v = [float(s) for s in value]
+            if not v or not all(math.isfinite(c) for c in v):
+                raise ValueError
+            return v
+        raise TypeError
+
+    def check(self, v):
+        if self.choices and v not in self.choices:
+            raise ConfigError(f"{self.name} = {v!r} is not valid: use {self.allowed()}")
+        if self.type in ("float", "int"):
+            bad = ((self.low is not None and (v <= self.low if self.low_open else v < self.low))
+                   or (self.high is not None
+                       and (v >= self.high if self.high_open else v > self.high)))
+            if bad:
+                raise ConfigError(f"{self.name} = {v!r} is out of range: need {self.allowed()}"
+                                  f" [{self.unit}]")
+
+
+P = Parameter
+WEIGHT_NAMES = ("koshizuka", "shakibaeinia_jin")
+SOURCE_NAMES = ("koshizuka_oka", "tanaka_masunaga")
+
+#: Solver parameters shared by every case (a case may change their defaults).
+SOLVER = [
+    P("l0", "float", 0.01, "m", "initial particle spacing", 0.0, low_open=True),
+    P("rho", "float", 1000.0, "kg/m^3", "fluid density", 0.0, low_open=True),
+    P("nu", "float", 1.0e-6, "m^2/s", "kinematic viscosity", 0.0),
+    P("body_force", "vector", [0.0, -9.81], "m/s^2",
+      "body force per unit mass (gravity, a driving force, or gravity tilted for a slope); "
+      "one component per dimension"),
+    P("weight", "str", "koshizuka", "-", "weight function", choices=WEIGHT_NAMES),
+    P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
+      low_open=True),
+    P("re_gradient", "float", 2.1, "l0", "radius of the pressure gradient", 1.0, low_open=True),
+    P("re_laplacian", "float", 4.0, "l0", "radius of the Laplacian (viscosity and PPE)", 1.0,
+      low_open=True),
+    P("source", "str", "koshizuka_oka", "-", "PPE source term", choices=SOURCE_NAMES),
+    P("source_gamma", "float", 0.01, "-", "density weight of the mixed (tanaka_masunaga) source",
+      0.0, 1.0),
+    P("beta", "float", 0.97, "-", "free surface if n* < beta n0", 0.0, 1.0, low_open=True),
+    P("beta_count", "float", 0.85, "-",
+      "auxiliary test: surface only if neighbour count < beta_count N0", 0.0, 1.0,
+      low_open=True),
+    P("compressibility", "float", 0.0, "1/Pa",
+      "artificial compressibility alpha of Ikeda et al. (2001) in the PPE", 0.0),
+    P("cg_rtol", "float", 1.0e-8, "-", "CG relative tolerance: ||r|| <= max(rtol ||b||, atol)",
+      0.0, 1.0, low_open=True, high_open=True),
+    P("cg_atol", "float", 0.0, "same as b", "CG absolute tolerance", 0.0),
+    P("cg_maxiter", "int", 500, "-", "CG iteration limit", 1),
+    P("collision_distance", "float", 0.85, "l0", "collision model acts below this distance",
+      0.0, 1.0),
+    P("restitution", "float", 0.2, "-", "restitution of collisions and wall bounce", 0.0, 1.0),
+    P("cfl", "float", 0.2, "-", "Courant number: dt <= cfl l0 / |u|max", 0.0, 1.0,
+      low_open=True),
+    P("visc_number", "float", 0.2, "-", "viscous limit: dt <= visc_number l0^2 / nu", 0.0,
+      0.5, low_open=True),
+    P("dt", "float", 0.0, "s", "fixed time step (0: automatic from the limits)", 0.0),
+    P("dt_max", "float", 1.0e-3, "s", "largest automatic time step", 0.0, low_open=True),
+    P("skin", "float", 0.4, "l0", "neighbour-list skin (rebuilt after skin/2 displacement)",
+      0.0),
+    P("t_end", "float", 1.0, "s", "simulated end time", 0.0, low_open=True),
+    P("output_interval", "float", 0.05, "s", "time between output frames", 0.0,
+      low_open=True),
+]
+
+
+def table(params) -> dict:
+    return {p.name: p for p in params}
+
+
+def validate(params, overrides: dict, defaults: dict | None = None) -> dict:
+    """Merge ``overrides`` into the defaults and check every value.
+
+    ``defaults`` (a case's changes to the solver defaults) are applied first.
+    """
+    tab = table(params)
+    config = {p.name: p.default for p in params}
+    for source in (defaults or {}), overrides:
+        for key, value in source.items():
+            if key not in tab:
+                close = [k for k in tab if k.startswith(key[:3])]
+                hint = f" (did you mean {', '.join(close)}?)" if close else ""
+                raise ConfigError(f"unknown parameter {key!r}{hint}; valid: "
+                                  f"{', '.join(sorted(tab))}")
+            config[key] = tab[key].parse(value)
+    return config
+
+
+def parse_assignments(items) -> dict:
+    """``["l0=0.004", "t_end=1"]`` -> ``{"l0": "0.004", "t_end": "1"}``."""
+    out = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--set {item!r}: expected key=value, e.g. --set l0=0.004")
+        out[key.strip()] = value.strip()
+    return out

@@ -1,0 +1,98 @@
+"""Particle state: a dataclass of arrays with documented shapes.
+
+Notation: ``N`` particles, ``d`` spatial dimension (2 or 3, a runtime value).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Particle kinds as stored in ``ParticleState.kind`` (int8) and in the HDF5 output.
+FLUID = 0
+WALL = 1
+DUMMY = 2
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy"}
+
+
+@dataclass
+class ParticleState:
+    """Arrays describing all particles.
+
+    Attributes
+    ----------
+    x : (N, d) float64
+        Positions [m].
+    u : (N, d) float64
+        Velocities [m/s].
+    p : (N,) float64
+        Pressure [Pa].
+    kind : (N,) int8
+        ``FLUID`` (0), ``WALL`` (1, pressure unknown of the PPE) or ``DUMMY`` (2, number
+        density and gradient only; pressure copied from ``dummy_source``).
+    id : (N,) int64
+        Stable particle identifier (survives reordering and removal).
+    dummy_source : (N,) int64
+        For dummy particles, the index of the wall particle whose pressure they copy;
+        -1 for the others.
+    """
+
+    x: np.ndarray
+    u: np.ndarray
+    p: np.ndarray
+    kind: np.ndarray
+    id: np.ndarray
+    dummy_source: np.ndarray = field(default=None)
+
+    def __post_init__(self):
+        self.x = np.ascontiguousarray(self.x, dtype=np.float64)
+        n, d = self.x.shape
+        if d not in (2, 3):
+            raise ValueError(f"positions must have shape (N, 2) or (N, 3), got {self.x.shape}")
+        self.u = np.ascontiguousarray(self.u, dtype=np.float64).reshape(n, d)
+        self.p = np.ascontiguousarray(self.p, dtype=np.float64).reshape(n)
+        self.kind = np.ascontiguousarray(self.kind, dtype=np.int8).reshape(n)
+        self.id = np.ascontiguousarray(self.id, dtype=np.int64).reshape(n)
+        if self.dummy_source is None:
+            self.dummy_source = np.full(n, -1, dtype=np.int64)
+        self.dummy_source = np.ascontiguousarray(self.dummy_source, dtype=np.int64).reshape(n)
+
+    @property
+    def n(self) -> int:
+        """Number of particles."""
+        return self.x.shape[0]
+
+    @property
+    def dim(self) -> int:
+        """Spatial dimension ``d``."""
+        return self.x.shape[1]
+
+    @property
+    def fluid(self) -> np.ndarray:
+        """Boolean mask of fluid particles."""
+        return self.kind == FLUID
+
+    def take(self, index: np.ndarray) -> "ParticleState":
+        """Return the state restricted to and reordered by ``index`` (remaps ``dummy_source``).
+
+        A dummy whose source wall particle is dropped gets ``dummy_source = -1``.
+        """
+        index = np.asarray(index, dtype=np.int64)
+        new_pos = np.full(self.n, -1, dtype=np.int64)
+        new_pos[index] = np.arange(index.size)
+        src = self.dummy_source[index]
+        src = np.where(src >= 0, new_pos[np.maximum(src, 0)], -1)
+        return ParticleState(self.x[index], self.u[index], self.p[index], self.kind[index],
+                             self.id[index], src)
+
+    @staticmethod
+    def concatenate(parts: list["ParticleState"]) -> "ParticleState":
+        """Join states; ids are renumbered 0..N-1 and ``dummy_source`` offsets shifted."""
+        offs = np.cumsum([0] + [s.n for s in parts[:-1]])
+        src = np.concatenate([np.where(s.dummy_source >= 0, s.dummy_source + o, -1)
+                              for s, o in zip(parts, offs)])
+        x = np.concatenate([s.x for s in parts])
+        return ParticleState(x, np.concatenate([s.u for s in parts]),
+                             np.concatenate([s.p for s in parts]),
+                             np.concatenate([s.kind for s in parts]),
+                             np.arange(x.shape[0]), src)

@@ -1,0 +1,1 @@
+"""Explicit physics models: viscosity and collisions."""

@@ -1,0 +1,1 @@
+"""Pressure models. ``implicit``: the semi-implicit PPE of Koshizuka & Oka (1996)."""

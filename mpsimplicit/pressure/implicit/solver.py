@@ -1,0 +1,62 @@
+"""Conjugate gradients preconditioned by smoothed-aggregation AMG (pyamg).
+
+Stopping rule (SciPy's): ``||b - A x|| <= max(rtol * ||b||, atol)``. Every solve returns a
+:class:`SolveResult`; non-convergence is flagged in it and counted by the caller, never
+silent.
+
+Hierarchy policy ``"rebuild"``: a new hierarchy for each solve. The free-surface set (and so
+the matrix size) changes from step to step, so an old hierarchy rarely fits; measured reuse
+after a surface change cost 50+ iterations (see ``docs/METHOD`` notes).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pyamg
+import scipy.sparse.linalg as spla
+
+
+@dataclass
+class SolveResult:
+    """Outcome of one linear solve."""
+
+    iterations: int
+    residual: float        # ||b - A x|| / ||b|| (0 when b = 0)
+    converged: bool
+    setup_time: float      # s, AMG hierarchy construction
+    solve_time: float      # s, CG iterations
+
+
+class AMGCG:
+    """PCG with a pyamg smoothed-aggregation V-cycle (symmetric Gauss-Seidel smoothing)."""
+
+    policies = ("rebuild",)
+
+    def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
+                 policy: str = "rebuild"):
+        if policy not in self.policies:
+            raise ValueError(f"unknown AMG policy {policy!r}; choose {self.policies}")
+        self.rtol, self.atol, self.maxiter, self.policy = rtol, atol, int(maxiter), policy
+
+    def solve(self, A, b, x0=None):
+        """Solve ``A x = b``; returns ``(x, SolveResult)``."""
+        nb = float(np.linalg.norm(b))
+        if A.shape[0] == 0 or nb == 0.0:
+            return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
+        t0 = time.perf_counter()
+        ml = pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=500)
+        M = ml.aspreconditioner(cycle="V")
+        t1 = time.perf_counter()
+        it = [0]
+
+        def count(_):
+            it[0] += 1
+
+        x, info = spla.cg(A, b, x0=x0, rtol=self.rtol, atol=self.atol, maxiter=self.maxiter,
+                          M=M, callback=count)
+        t2 = time.perf_counter()
+        res = float(np.linalg.norm(b - A @ x)) / nb
+        converged = info == 0
+        return x, SolveResult(it[0], res, converged, t1 - t0, t2 - t1)

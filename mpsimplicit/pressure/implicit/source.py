@@ -1,0 +1,47 @@
+"""PPE source terms, registered by name. Each returns ``b`` of ``A p = b`` (``A = -lap``)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SourceInputs:
+    """What a source term may use: predicted number density ``n_star`` (N,), lattice
+    ``n0``, the number density at the start of the step ``n_old`` (N,), the divergence of
+    the predicted velocity ``div_u`` (N,) (may be None when unused), ``rho``, ``dt``."""
+
+    n_star: np.ndarray
+    n0: float
+    n_old: np.ndarray
+    div_u: np.ndarray | None
+    rho: float
+    dt: float
+
+
+def koshizuka_oka(s: SourceInputs, gamma: float = 0.0) -> np.ndarray:
+    """Koshizuka & Oka (1996): ``lap p = -(rho/dt^2)(n* - n0)/n0``.
+
+    Known limitation: noisy pressure in time (the density error is corrected in one step).
+    """
+    return (s.rho / s.dt**2) * (s.n_star - s.n0) / s.n0
+
+
+def tanaka_masunaga(s: SourceInputs, gamma: float = 0.01) -> np.ndarray:
+    """Mixed source, Tanaka & Masunaga (2010) / Lee et al. (2011):
+    ``lap p = (1-gamma)(rho/dt) div u* - gamma (rho/dt^2)(n^k - n0)/n0``.
+
+    The velocity-divergence part gives a smooth pressure; the small density part
+    (``gamma`` ~ 0.01-0.05) stops volume drift. ``n^k`` is the number density at the start
+    of the step.
+    """
+    return (-(1.0 - gamma) * (s.rho / s.dt) * s.div_u
+            + gamma * (s.rho / s.dt**2) * (s.n_old - s.n0) / s.n0)
+
+
+#: name -> (function, needs velocity divergence)
+SOURCES = {
+    "koshizuka_oka": (koshizuka_oka, False),
+    "tanaka_masunaga": (tanaka_masunaga, True),
+}

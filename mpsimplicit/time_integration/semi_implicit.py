@@ -1,0 +1,136 @@
+"""The semi-implicit MPS step of Koshizuka & Oka (1996), one named call per stage."""
+from __future__ import annotations
+
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import operators as ops
+from ..boundaries import copy_dummy_pressure, wrap
+from ..physics import collision, viscosity
+from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
+from ..pressure.implicit.solver import SolveResult
+
+
+@dataclass
+class StepInfo:
+    """What one step did."""
+
+    dt: float
+    solve: SolveResult
+    n_unknowns: int
+    n_surface: int
+    n_removed: int
+
+
+@contextmanager
+def phase(model, name):
+    t0 = time.perf_counter()
+    yield
+    model.timers[name] = model.timers.get(name, 0.0) + time.perf_counter() - t0
+
+
+def step(model, dt: float) -> StepInfo:
+    """Advance ``model.state`` by ``dt``."""
+    s = model.state
+    fluid = model.fluid_rows
+    with phase(model, "neighbors"):
+        model.neighbors.update(s.x)
+    with phase(model, "explicit"):
+        n_old = number_density(model) if model.source_needs_old_density else None
+        acc = explicit_acceleration(model, fluid)
+        u_star = predict(model, acc, dt, fluid)
+    with phase(model, "neighbors"):
+        model.neighbors.update(s.x)
+    with phase(model, "free_surface"):
+        n_star = number_density(model)
+        surface = free_surface(model, n_star)
+    with phase(model, "assembly"):
+        system, b = pressure_system(model, n_star, n_old, surface, dt)
+    result = solve_pressure(model, system, b)
+    with phase(model, "correction"):
+        correct(model, dt, fluid, u_star)
+    with phase(model, "boundaries"):
+        collide(model, dt, fluid)
+        removed = boundaries(model)
+    return StepInfo(dt, result, system.rows.size, int(surface.sum()), removed)
+
+
+def number_density(model):
+    s = model.state
+    return ops.number_density(model.geometry(), model.weight, model.c_density.re)
+
+
+def explicit_acceleration(model, fluid):
+    """Viscosity plus body force for the fluid particles (N, d)."""
+    acc = np.zeros_like(model.state.u)
+    if model.nu > 0:
+        viscosity.acceleration(model.geometry(), model.state.u, model.nu, model.weight,
+                               model.c_laplacian, fluid, acc)
+    acc[fluid] += model.body_force
+    return acc
+
+
+def predict(model, acc, dt, fluid):
+    """``u* = u + dt a``, ``x* = x + dt u*``; returns ``u*`` of all particles."""
+    s = model.state
+    s.u[fluid] += dt * acc[fluid]
+    s.x[fluid] += dt * s.u[fluid]
+    return s.u.copy()
+
+
+def free_surface(model, n_star):
+    s = model.state
+    count = ops.neighbor_count(model.geometry(), model.c_density.re)
+    return detect_free_surface(s.kind, n_star, count, model.c_density.n0,
+                               model.c_density.count, model.beta, model.beta_count)
+
+
+def pressure_system(model, n_star, n_old, surface, dt):
+    s = model.state
+    shift = model.rho * model.compressibility / dt**2
+    system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
+                      shift)
+    func, needs_div = SOURCES[model.source]
+    div_u = (ops.divergence(model.geometry(), s.u, model.weight, model.c_gradient,
+                            rows=system.rows) if needs_div else None)
+    src = func(SourceInputs(n_star, model.c_density.n0, n_old, div_u, model.rho, dt),
+               model.source_gamma)
+    return system, src[system.rows]
+
+
+def solve_pressure(model, system, b):
+    s = model.state
+    p, result = model.solver.solve(system.A, b, x0=s.p[system.rows])
+    model.timers["amg_setup"] = model.timers.get("amg_setup", 0.0) + result.setup_time
+    model.timers["cg_solve"] = model.timers.get("cg_solve", 0.0) + result.solve_time
+    s.p[:] = 0.0
+    s.p[system.rows] = np.maximum(p, 0.0)
+    copy_dummy_pressure(s)
+    return result
+
+
+def correct(model, dt, fluid, u_star):
+    """``u = u* - (dt/rho) grad p`` (minimum-pressure gradient), ``x += dt (u - u*)``."""
+    s = model.state
+    grad = ops.gradient(model.geometry(), s.p, model.weight, model.c_gradient, rows=fluid,
+                        minimum=True)
+    s.u[fluid] -= (dt / model.rho) * grad[fluid]
+    s.x[fluid] += dt * (s.u[fluid] - u_star[fluid])
+
+
+def collide(model, dt, fluid):
+    s = model.state
+    if model.collision_distance > 0:
+        collision.apply(s, fluid, model.neighbors, model.collision_distance,
+                        model.restitution, dt)
+    model.walls.bounce(s, fluid, model.restitution)
+
+
+def boundaries(model) -> int:
+    """Periodic wrap and outflow removal; returns the number of particles removed."""
+    s = model.state
+    wrap(s.x, model.period, model.period_lo)
+    return model.remove_outflow()

@@ -1,0 +1,22 @@
+"""Time-step limits: ``dt = min(cfl l0/|u|max, visc_number l0^2/nu, dt_max)`` or a fixed dt."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def limits(u_fluid: np.ndarray, l0: float, nu: float, cfl: float, visc_number: float,
+           dt_max: float) -> dict:
+    """Each limit [s] by name (``inf`` where it does not apply)."""
+    umax = float(np.sqrt((u_fluid**2).sum(axis=1).max())) if u_fluid.size else 0.0
+    return {
+        "cfl": cfl * l0 / umax if umax > 0 else np.inf,
+        "viscous": visc_number * l0**2 / nu if nu > 0 else np.inf,
+        "dt_max": dt_max,
+    }
+
+
+def stable_dt(u_fluid, l0, nu, cfl, visc_number, dt_max, fixed: float = 0.0) -> float:
+    """The step to take: ``fixed`` if positive, else the smallest limit."""
+    if fixed > 0:
+        return fixed
+    return min(limits(u_fluid, l0, nu, cfl, visc_number, dt_max).values())
