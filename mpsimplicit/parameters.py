@@ -106,7 +106,7 @@ SOLVER = [
     P("re_gradient", "float", 2.1, "l0", "radius of the pressure gradient", 1.0, low_open=True),
     P("re_laplacian", "float", 4.0, "l0", "radius of the Laplacian (viscosity and PPE)", 1.0,
       low_open=True),
-    P("source", "str", "koshizuka_oka", "-", "PPE source term", choices=SOURCE_NAMES),
+    P("source", "str", "tanaka_masunaga", "-", "PPE source term", choices=SOURCE_NAMES),
     P("source_gamma", "float", 0.01, "-", "density weight of the mixed (tanaka_masunaga) source",
       0.0, 1.0),
     P("beta", "float", 0.97, "-", "free surface if n* < beta n0", 0.0, 1.0, low_open=True),

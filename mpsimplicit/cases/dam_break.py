@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..boundaries import Outflow
 from ..model import Boundary, Model
 from ..parameters import ConfigError, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
@@ -42,9 +43,13 @@ def build(config: dict) -> Model:
     walls, planes = tank([W], Ht, l0, nl)
     water = fluid_block([L, Hc], l0)
     state = ParticleState.concatenate([walls, water])
-    pad = (nl + 2) * l0
+    # spray thrown over a wall top leaves the tank: removed (and counted) once it is past
+    # the outer face of the wall; the blow-up box lies beyond those sections
+    t = nl * l0
+    outflows = [Outflow(axis=0, position=-t, sign=-1.0), Outflow(axis=0, position=W + t)]
+    pad = t + 2 * l0
     boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
-                        domain_hi=np.array([W + pad, 3 * Ht]))
+                        domain_hi=np.array([W + pad, 3 * Ht]), outflows=outflows)
     return Model(state, boundary, config)
 
 

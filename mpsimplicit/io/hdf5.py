@@ -110,7 +110,7 @@ class Results:
 
     def __init__(self, path):
         self.path = str(path)
-        with h5py.File(path, "r") as f:
+        with h5py.File(path, "r", locking=False) as f:
             if f.attrs.get("format") != FORMAT:
                 raise ValueError(f"{path} is not an mpsimplicit output file")
             self.config = json.loads(f.attrs["config"])
@@ -127,7 +127,7 @@ class Results:
 
     def __getitem__(self, k) -> Frame:
         name = self._names[k]
-        with h5py.File(self.path, "r") as f:
+        with h5py.File(self.path, "r", locking=False) as f:
             g = f["steps"][name]
             return Frame(float(g.attrs["time"]), int(g.attrs["step"]), g["x"][()], g["u"][()],
                          g["p"][()], g["kind"][()], g["id"][()])

@@ -46,7 +46,8 @@ class AMGCG:
         if A.shape[0] == 0 or nb == 0.0:
             return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
         t0 = time.perf_counter()
-        ml = pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=500)
+        ml = pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=500,
+                                              coarse_solver="splu")
         M = ml.aspreconditioner(cycle="V")
         t1 = time.perf_counter()
         it = [0]

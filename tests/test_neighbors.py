@@ -1,0 +1,53 @@
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from mpsimplicit.neighbors import NeighborList
+
+
+def pairs_of(nl):
+    i = np.repeat(np.arange(nl.indptr.size - 1), np.diff(nl.indptr))
+    return set(zip(i.tolist(), nl.indices.tolist()))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_matches_kdtree_both_directions_sorted(rng, dim):
+    x = rng.random((3000 if dim == 2 else 2000, dim))
+    nl = NeighborList(0.05, 0.01, np.zeros(dim))
+    nl.build(x)
+    ref = cKDTree(x).query_pairs(0.06, output_type="ndarray")
+    expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
+    assert pairs_of(nl) == expected
+    for i in range(0, x.shape[0], 97):
+        row = nl.indices[nl.indptr[i]:nl.indptr[i + 1]]
+        assert np.all(np.diff(row) > 0) and i not in row
+
+
+def test_periodic_pairs_across_seam(rng):
+    x = rng.random((2000, 2)) * [1.0, 0.5]
+    nl = NeighborList(0.05, 0.0, np.array([1.0, 0.0]))
+    nl.build(x)
+    ref = cKDTree(x, boxsize=[1.0, 1e6]).query_pairs(0.05, output_type="ndarray")
+    expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
+    assert pairs_of(nl) == expected
+    # particles on opposite sides of the seam are neighbours
+    y = np.array([[0.001, 0.2], [0.999, 0.2], [0.5, 0.2]])
+    nl.build(y)
+    assert set(nl.indices[nl.indptr[0]:nl.indptr[1]].tolist()) == {1}
+
+
+def test_skin_reuse_keeps_all_pairs(rng):
+    x = rng.random((2000, 2))
+    nl = NeighborList(0.05, 0.02, np.zeros(2))
+    nl.build(x)
+    y = x + rng.uniform(-1, 1, x.shape) * 0.0099 / np.sqrt(2)  # < skin/2
+    assert nl.update(y) is False
+    ref = cKDTree(y).query_pairs(0.05, output_type="ndarray")
+    have = pairs_of(nl)
+    assert all((int(a), int(b)) in have for a, b in ref)
+    assert nl.update(y + 0.02) is True       # moved past skin/2: rebuilt
+
+
+def test_short_period_rejected():
+    with pytest.raises(ValueError, match="periodic length"):
+        NeighborList(0.05, 0.0, np.array([0.1, 0.0]))

@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from mpsimplicit import operators as ops
+from mpsimplicit.weights import WEIGHTS, get_weight, lattice_constants
+
+from conftest import interior, lattice_points, neighbors_for
+
+
+@pytest.mark.parametrize("dim,n", [(2, 15), (3, 11)])
+@pytest.mark.parametrize("wname", sorted(WEIGHTS))
+@pytest.mark.parametrize("re", [2.1, 4.0])
+def test_lattice_identities(dim, n, wname, re):
+    """On the ideal lattice: n = n0, lap x^2 = 2, grad and div of linear fields exact."""
+    w = get_weight(wname)
+    x = lattice_points(dim, n)
+    c = lattice_constants(w, re, 1.0, dim)
+    nl = neighbors_for(x, re)
+    g = ops.Geometry.of(x, nl)
+    rows = interior(x, np.ceil(re))
+    assert rows.size > 0
+    nd = ops.number_density(g, w, re)
+    assert np.allclose(nd[rows], c.n0, atol=1e-10)
+    for k in range(dim):
+        lap = ops.laplacian(g, x[:, k] ** 2, w, c)
+        assert np.max(np.abs(lap[rows] - 2.0)) < 1e-10
+    a = np.arange(1, dim + 1) * 0.7
+    phi = x @ a + 3.0
+    grad = ops.gradient(g, phi, w, c)
+    assert np.max(np.abs(grad[rows] - a)) < 1e-10
+    u = x * np.arange(1, dim + 1)          # div = 1 + 2 (+ 3)
+    div = ops.divergence(g, u, w, c)
+    assert np.max(np.abs(div[rows] - dim * (dim + 1) / 2)) < 1e-10
+
+
+def test_minimum_gradient_is_repulsive_and_zero_for_constant():
+    w = get_weight("koshizuka")
+    x = lattice_points(2, 11)
+    c = lattice_constants(w, 2.1, 1.0, 2)
+    g = ops.Geometry.of(x, neighbors_for(x, 2.1))
+    rows = interior(x, 3)
+    assert np.allclose(ops.gradient(g, np.full(len(x), 5.0), w, c, minimum=True)[rows], 0)
+    # a single high-pressure particle pushes its neighbours away from it
+    p = np.zeros(len(x))
+    centre = np.argmin(np.linalg.norm(x - x.mean(0), axis=1))
+    p[centre] = 1.0
+    grad = ops.gradient(g, p, w, c, minimum=True)
+    d = x - x[centre]
+    near = np.flatnonzero((np.linalg.norm(d, axis=1) < 2.1) & (np.arange(len(x)) != centre))
+    assert np.all(np.einsum("ij,ij->i", grad[near], d[near]) < 0)  # -grad points outward
+
+
+def test_laplacian_vector_columns():
+    w = get_weight("koshizuka")
+    x = lattice_points(2, 13)
+    c = lattice_constants(w, 4.0, 1.0, 2)
+    g = ops.Geometry.of(x, neighbors_for(x, 4.0))
+    f = np.stack([x[:, 0] ** 2, x[:, 1] ** 2 + x[:, 0] ** 2], axis=1)
+    lap = ops.laplacian(g, f, w, c)
+    rows = interior(x, 4)
+    assert np.allclose(lap[rows], [2.0, 4.0], atol=1e-10)
+
+
+def test_rows_subset_leaves_others_zero():
+    w = get_weight("koshizuka")
+    x = lattice_points(2, 8)
+    g = ops.Geometry.of(x, neighbors_for(x, 2.1))
+    nd = ops.number_density(g, w, 2.1, rows=np.array([3, 5]))
+    assert nd[3] > 0 and nd[5] > 0 and np.count_nonzero(nd) == 2

@@ -1,0 +1,44 @@
+"""Physics checks with the metric asserted (seconds to a minute each)."""
+import numpy as np
+import pytest
+
+import mpsimplicit
+from mpsimplicit.cases import dam_break, hydrostatic
+from mpsimplicit.particles import FLUID
+
+
+@pytest.fixture(scope="module")
+def hydro(tmp_path_factory):
+    out = tmp_path_factory.mktemp("hydro")
+    return mpsimplicit.run("hydrostatic", out=out, t_end=1.0, output_interval=0.02)
+
+
+def test_hydrostatic_bottom_pressure(hydro):
+    m = hydrostatic.compare(hydro, t_from=0.5)
+    print(m)
+    assert m["bottom_relative_error"] < 0.05
+
+
+def test_hydrostatic_no_particle_crosses_a_wall(hydro):
+    W = hydro.config["tank_width"]
+    for fr in hydro:
+        xf = fr.x[fr.kind == FLUID]
+        assert xf[:, 0].min() >= 0 and xf[:, 0].max() <= W and xf[:, 1].min() >= 0
+
+
+def test_hydrostatic_3d_runs():
+    sim = mpsimplicit.run("hydrostatic", dim=3, l0=0.04, water_depth=0.2, tank_width=0.32,
+                          tank_depth=0.32, tank_height=0.3, t_end=0.05)
+    s = sim.model.state
+    assert s.dim == 3 and sim.steps >= 50 and sim.unconverged == 0
+    floor = (s.kind == 1) & (np.abs(s.x[:, 2] + 0.02) < 1e-9)
+    assert 0.3 < s.p[floor].mean() / (1000 * 9.81 * 0.2) < 1.7   # still settling at 0.05 s
+
+
+@pytest.mark.slow
+def test_dam_break_front(tmp_path):
+    res = mpsimplicit.run("dam-break", out=tmp_path, t_end=1.0, output_interval=0.01)
+    m = dam_break.compare(res, T_max=2.7)
+    print({k: v for k, v in m.items() if not isinstance(v, list)})
+    assert abs(m["mps_mean_deviation"]) <= 0.05
+    assert m["experiment_mean_abs_deviation"] <= 0.12

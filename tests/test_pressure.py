@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from mpsimplicit import cases
+from mpsimplicit import operators as ops
+from mpsimplicit.particles import DUMMY
+from mpsimplicit.pressure.implicit import AMGCG, assemble, detect_free_surface
+
+
+def tank_system(**kw):
+    model, _ = cases.build("hydrostatic", l0=0.02, **kw)
+    s = model.state
+    model.neighbors.build(s.x)
+    g = model.geometry()
+    n = ops.number_density(g, model.weight, model.c_density.re)
+    cnt = ops.neighbor_count(g, model.c_density.re)
+    surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
+                               model.beta, model.beta_count)
+    return model, surf, assemble(s.x, model.neighbors, s.kind, surf, model.weight,
+                                 model.c_laplacian)
+
+
+def test_free_surface_is_top_row_and_dry_walls():
+    model, surf, _ = tank_system()
+    s = model.state
+    fl = s.kind == 0
+    top = fl & (s.x[:, 1] > 0.3 - 0.02)
+    assert np.all(surf[top])
+    assert not np.any(surf[fl & (s.x[:, 1] < 0.3 - 0.05)])
+    assert not np.any(surf[s.kind == DUMMY])
+
+
+def test_matrix_symmetric_positive_definite():
+    _, _, system = tank_system()
+    A = system.A
+    assert sp.isspmatrix_csr(A) or A.format == "csr"
+    assert abs(A - A.T).max() < 1e-12 * abs(A).max()
+    eig_min = np.linalg.eigvalsh(A.toarray()).min()
+    assert eig_min > 0
+    assert np.all(A.diagonal() > 0)
+    assert A.has_sorted_indices
+
+
+def test_assembly_matches_dense_reference():
+    model, surf, system = tank_system()
+    s = model.state
+    A = system.A.toarray()
+    rows, unk = system.rows, system.unknown
+    w, c = model.weight, model.c_laplacian
+    coef = 2 * 2 / (c.lam * c.n0)
+    ref = np.zeros_like(A)
+    for r, i in enumerate(rows):
+        d = np.linalg.norm(s.x - s.x[i], axis=1)
+        nb = np.flatnonzero((d < c.re) & (np.arange(s.n) != i) & (s.kind != DUMMY))
+        a = coef * w(d[nb], c.re)
+        ref[r, r] = a.sum()
+        for j, aj in zip(nb, a):
+            if unk[j] >= 0:
+                ref[r, unk[j]] -= aj
+    assert np.allclose(A, ref, rtol=1e-12, atol=1e-9)
+
+
+def test_amg_cg_reaches_rtol_and_reports():
+    _, _, system = tank_system()
+    b = np.random.default_rng(1).random(system.A.shape[0])
+    x, res = AMGCG(rtol=1e-8).solve(system.A, b)
+    assert res.converged and res.iterations > 0
+    assert np.linalg.norm(b - system.A @ x) <= 1e-8 * np.linalg.norm(b)
+    assert res.residual <= 1e-8
+
+
+def test_nonconvergence_is_reported():
+    _, _, system = tank_system()
+    b = np.random.default_rng(1).random(system.A.shape[0])
+    _, res = AMGCG(rtol=1e-14, maxiter=1).solve(system.A, b)
+    assert not res.converged and res.iterations == 1 and res.residual > 1e-14
+
+
+def test_atol_stopping_rule():
+    _, _, system = tank_system()
+    b = np.random.default_rng(2).random(system.A.shape[0])
+    nb = np.linalg.norm(b)
+    x, res = AMGCG(rtol=1e-14, atol=1e-3 * nb).solve(system.A, b)
+    assert res.converged
+    assert np.linalg.norm(b - system.A @ x) <= 1e-3 * nb
