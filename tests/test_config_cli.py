@@ -54,3 +54,14 @@ def test_cli_list(capsys):
     assert "dam-break" in out and "hydrostatic" in out
     assert main(["list", "dam-break"]) == 0
     assert "column_width" in capsys.readouterr().out
+
+
+def test_parameter_docs_in_sync():
+    """docs/parameters.md is generated; regenerate with
+    `python -m mpsimplicit.parameters > docs/parameters.md`."""
+    from pathlib import Path
+
+    from mpsimplicit.parameters import markdown
+
+    doc = Path(__file__).resolve().parent.parent / "docs" / "parameters.md"
+    assert doc.read_text() == markdown()
