@@ -11,9 +11,17 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from pathlib import Path
+import os
 
-from .io import read
+# BLAS threads that busy-wait after a dot product steal both cores from the Numba loops
+# (measured on 2 cores: explicit-term kernels 2x slower). The linear algebra here is sparse,
+# so one BLAS thread loses nothing. Set before NumPy loads; an explicit setting wins.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("MKL_NUM_THREADS", "1")
+
+from pathlib import Path  # noqa: E402
+
+from .io import read  # noqa: E402
 from .model import BlowUpError, Boundary, Model
 from .parameters import ConfigError
 from .simulation import Simulation

@@ -101,6 +101,18 @@ class Model:
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
 
+    def update_neighbors(self, reorder: bool = False) -> bool:
+        """Rebuild the neighbour list if particles moved too far; with ``reorder``, first
+        store the particles in cell order (all per-particle arrays are permuted together)."""
+        nl = self.neighbors
+        if not nl.needs_rebuild(self.state.x):
+            return False
+        if reorder:
+            self.state = self.state.take(nl.cell_order(self.state.x))
+            self._fluid_rows = None
+        nl.build(self.state.x)
+        return True
+
     def geometry(self) -> ops.Geometry:
         """Positions + the current neighbour list, for operator calls."""
         return ops.Geometry.of(self.state.x, self.neighbors)

@@ -108,7 +108,12 @@ def fill_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, indptr
                 if j != i and dist2(x, i, j, period) < cutoff2:
                     indices[pos] = j
                     pos += 1
-        indices[indptr[i]:pos].sort()
+        # rows come out sorted when particles are stored in cell order (see
+        # NeighborList.cell_order) and no periodic wrap intervenes; sort the others
+        for q in range(indptr[i] + 1, pos):
+            if indices[q] < indices[q - 1]:
+                indices[indptr[i]:pos].sort()
+                break
 
 
 @njit(cache=True, parallel=True)

@@ -55,17 +55,28 @@ class NeighborList:
         """Force a rebuild on the next :meth:`update` (after particles were added/removed)."""
         self.valid = False
 
-    def update(self, x: np.ndarray) -> bool:
-        """Rebuild if needed for positions ``x``; returns True when it rebuilt."""
+    def needs_rebuild(self, x: np.ndarray) -> bool:
+        """True if some particle moved more than ``skin / 2`` since the build (or the
+        particle set changed)."""
         if self.valid and self.x_ref.shape == x.shape:
             moved2 = _jit.max_displacement2(x, self.x_ref, self.period)
-            if moved2 < (0.5 * self.skin) ** 2:
-                return False
+            return moved2 >= (0.5 * self.skin) ** 2
+        return True
+
+    def update(self, x: np.ndarray) -> bool:
+        """Rebuild if needed for positions ``x``; returns True when it rebuilt."""
+        if not self.needs_rebuild(x):
+            return False
         self.build(x)
         return True
 
-    def build(self, x: np.ndarray):
-        """Build the list for positions ``x`` (N, d)."""
+    def cell_order(self, x: np.ndarray) -> np.ndarray:
+        """Permutation that sorts particles by cell. Storing particles in this order makes
+        the search read positions sequentially and its rows come out sorted."""
+        _, _, order = _jit.bin_particles(x, *self._grid(x))
+        return order
+
+    def _grid(self, x):
         n, d = x.shape
         lo = np.empty(d)
         cell = np.empty(d)
@@ -80,6 +91,12 @@ class NeighborList:
                 span = (x[:, k].max() - lo[k]) if n else 0.0
                 ncell[k] = max(1, int(span // self.cutoff) + 1)
                 cell[k] = self.cutoff
+        return lo, cell, ncell, self.period
+
+    def build(self, x: np.ndarray):
+        """Build the list for positions ``x`` (N, d)."""
+        n = x.shape[0]
+        lo, cell, ncell, _ = self._grid(x)
         cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
         counts = np.empty(n, dtype=np.int64)
         c2 = self.cutoff**2

@@ -34,16 +34,16 @@ def phase(model, name):
 
 def step(model, dt: float) -> StepInfo:
     """Advance ``model.state`` by ``dt``."""
+    with phase(model, "neighbors"):
+        model.update_neighbors(reorder=True)
     s = model.state
     fluid = model.fluid_rows
-    with phase(model, "neighbors"):
-        model.neighbors.update(s.x)
     with phase(model, "explicit"):
         n_old = number_density(model) if model.source_needs_old_density else None
         acc = explicit_acceleration(model, fluid)
         u_star = predict(model, acc, dt, fluid)
     with phase(model, "neighbors"):
-        model.neighbors.update(s.x)
+        model.update_neighbors()
     with phase(model, "free_surface"):
         n_star = number_density(model)
         surface = free_surface(model, n_star)
