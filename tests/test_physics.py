@@ -42,3 +42,26 @@ def test_dam_break_front(tmp_path):
     print({k: v for k, v in m.items() if not isinstance(v, list)})
     assert abs(m["mps_mean_deviation"]) <= 0.05
     assert m["experiment_mean_abs_deviation"] <= 0.12
+
+
+def test_periodic_channel_runs_and_wraps(tmp_path):
+    """Body-force driven flow between plates, periodic in x: particles cross the seam,
+    the profile is symmetric, and the error against Morris et al. (1997) is guarded.
+
+    Measured: RRMSE 0.142 at t = 0.1 s (L/l0 = 20). The wall particles hold u = 0 at
+    y = -l0/2, which slows the flow; the validation target of 0.02 needs a wall-velocity
+    treatment (validation issue)."""
+    from mpsimplicit.cases import poiseuille
+
+    res = mpsimplicit.run("poiseuille", out=tmp_path, t_end=0.1, output_interval=0.05)
+    m = poiseuille.compare(res)
+    print(m)
+    assert m["final_rrmse"] < 0.16
+    fr = res[-1]
+    f = fr.kind == FLUID
+    L = res.config["gap"]
+    assert fr.x[f, 0].min() >= 0 and fr.x[f, 0].max() < res.config["length"] + 1e-12
+    y, u = fr.x[f, 1], fr.u[f, 0]
+    lower, upper = u[y < 0.5 * L].mean(), u[y > 0.5 * L].mean()
+    assert abs(lower - upper) < 0.02 * max(lower, upper)
+    assert u.max() > 0

@@ -7,9 +7,9 @@ docstring line says what it is and how long it runs.
 from __future__ import annotations
 
 from ..parameters import SOLVER, ConfigError, validate
-from . import dam_break, hydrostatic
+from . import dam_break, hydrostatic, poiseuille
 
-CASES = {m.NAME: m for m in (hydrostatic, dam_break)}
+CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille)}
 
 
 def get_case(name: str):

@@ -1,0 +1,62 @@
+"""Transient plane Poiseuille flow between plates, periodic along x (Morris et al. 1997).
+
+Body-force driven from rest; seconds to run at L/l0 = 20. The pressure problem has no free
+surface, so the Ikeda et al. (2001) compressibility term keeps the PPE definite.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import Boundary, Model
+from ..parameters import Parameter as P
+from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+
+NAME = "poiseuille"
+PARAMETERS = [
+    P("gap", "float", 1.0e-3, "m", "distance L between the plates", 0.0, low_open=True),
+    P("length", "float", 2.0e-3, "m", "periodic length along x", 0.0, low_open=True),
+]
+DEFAULTS = {"l0": 1.0e-3 / 20, "body_force": [2.0e-4, 0.0], "t_end": 0.1,
+            "output_interval": 0.01, "compressibility": 1.0e-6, "dt_max": 1.0e-3}
+
+
+def build(config: dict) -> Model:
+    l0, L, length = config["l0"], config["gap"], config["length"]
+    re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    nl = layers_needed(re_max, l0)
+    walls, planes = plates([length], L, l0, nl)
+    water = fluid_block([length, L], l0)
+    state = ParticleState.concatenate([walls, water])
+    period_len = round(length / l0) * l0
+    pad = (nl + 2) * l0
+    boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
+                        domain_hi=np.array([period_len + pad, L + pad]),
+                        period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
+    return Model(state, boundary, config)
+
+
+def analytic(y, t, F, nu, L, terms: int = 200):
+    """Morris, Fox & Zhu (1997) series solution ``u(y, t)``; plates at ``y = 0, L``."""
+    y = np.asarray(y, dtype=float)
+    u = F / (2 * nu) * y * (L - y)
+    for n in range(terms):
+        k = 2 * n + 1
+        u -= (4 * F * L**2 / (nu * np.pi**3 * k**3) * np.sin(k * np.pi * y / L)
+              * np.exp(-(k**2) * np.pi**2 * nu * t / L**2))
+    return u
+
+
+def compare(results) -> dict:
+    """RRMSE of the fluid x-velocity against the series solution at every frame (t > 0)."""
+    cfg = results.config
+    F, nu, L = cfg["body_force"][0], cfg["nu"], cfg["gap"]
+    out = {"t": [], "rrmse": []}
+    for fr in results:
+        if fr.time <= 0:
+            continue
+        f = fr.kind == FLUID
+        ref = analytic(fr.x[f, 1], fr.time, F, nu, L)
+        out["t"].append(fr.time)
+        out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
+    out["final_rrmse"] = out["rrmse"][-1]
+    return out
