@@ -70,6 +70,9 @@ class Model:
         self.c_density = lattice_constants(self.weight, cfg["re_density"] * l0, l0, d)
         self.c_gradient = lattice_constants(self.weight, cfg["re_gradient"] * l0, l0, d)
         self.c_laplacian = lattice_constants(self.weight, cfg["re_laplacian"] * l0, l0, d)
+        ra = cfg["amg_radius"]
+        self.c_amg = (lattice_constants(self.weight, ra * l0, l0, d)
+                      if 0 < ra < cfg["re_laplacian"] else None)
         self.source = cfg["source"]
         self.source_gamma = cfg["source_gamma"]
         self.source_needs_old_density = self.source == "tanaka_masunaga"
@@ -87,7 +90,8 @@ class Model:
                           else np.asarray(boundary.period_lo, dtype=float))
         self.walls = PlaneWalls(boundary.planes, d, depth=2.0 * l0)
         re_max = max(self.c_density.re, self.c_gradient.re, self.c_laplacian.re)
-        self.neighbors = NeighborList(re_max, cfg["skin"] * l0, self.period, self.period_lo)
+        self.neighbors = NeighborList(re_max, cfg["skin"] * l0, self.period, self.period_lo,
+                                      spacing=l0)
         self.removed = 0
         self.timers: dict[str, float] = {}
         self._fluid_rows = None

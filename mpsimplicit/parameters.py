@@ -119,6 +119,9 @@ SOLVER = [
       0.0, 1.0, low_open=True, high_open=True),
     P("cg_atol", "float", 0.0, "same as b", "CG absolute tolerance", 0.0),
     P("cg_maxiter", "int", 500, "-", "CG iteration limit", 1),
+    P("amg_radius", "float", 2.1, "l0",
+      "build the AMG hierarchy from the PPE assembled at this smaller radius (cheaper, CG "
+      "still solves the PPE); 0 or >= re_laplacian: from the PPE itself", 0.0),
     P("collision_distance", "float", 0.85, "l0", "collision model acts below this distance",
       0.0, 1.0),
     P("restitution", "float", 0.2, "-", "restitution of collisions and wall bounce", 0.0, 1.0),

@@ -51,3 +51,17 @@ def test_skin_reuse_keeps_all_pairs(rng):
 def test_short_period_rejected():
     with pytest.raises(ValueError, match="periodic length"):
         NeighborList(0.05, 0.0, np.array([0.1, 0.0]))
+
+
+def test_capacity_grows_on_clustered_particles(rng):
+    """A cluster far denser than the lattice overflows the first capacity: the list grows
+    and stays exact."""
+    lattice = np.stack(np.meshgrid(np.arange(20.0), np.arange(20.0)), -1).reshape(-1, 2)
+    cluster = 10.0 + rng.random((200, 2)) * 0.5
+    x = np.concatenate([lattice, cluster])
+    nl = NeighborList(2.1, 0.0, np.zeros(2), spacing=1.0)
+    nl.build(x)
+    assert nl.regrowths >= 1
+    ref = cKDTree(x).query_pairs(2.1, output_type="ndarray")
+    expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
+    assert pairs_of(nl) == expected

@@ -79,8 +79,11 @@ def _neighbor_cell(lin, off, ncell, period, d):
 
 
 @njit(cache=True, parallel=True)
-def count_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, counts):
+def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts):
+    """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity ``buf.shape[1]``);
+    ``counts[i]`` is the true count, larger than the capacity on overflow (caller regrows)."""
     n, d = x.shape
+    cap = buf.shape[1]
     for i in prange(n):
         c = 0
         for o in range(offsets.shape[0]):
@@ -90,30 +93,24 @@ def count_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, count
             for q in range(start[nc], start[nc + 1]):
                 j = order[q]
                 if j != i and dist2(x, i, j, period) < cutoff2:
+                    if c < cap:
+                        buf[i, c] = j
                     c += 1
         counts[i] = c
+        if c <= cap:
+            for q in range(1, c):
+                if buf[i, q] < buf[i, q - 1]:
+                    buf[i, :c].sort()
+                    break
 
 
 @njit(cache=True, parallel=True)
-def fill_pairs(x, cell_of, start, order, ncell, offsets, period, cutoff2, indptr, indices):
-    n, d = x.shape
-    for i in prange(n):
-        pos = indptr[i]
-        for o in range(offsets.shape[0]):
-            nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
-            if nc < 0:
-                continue
-            for q in range(start[nc], start[nc + 1]):
-                j = order[q]
-                if j != i and dist2(x, i, j, period) < cutoff2:
-                    indices[pos] = j
-                    pos += 1
-        # rows come out sorted when particles are stored in cell order (see
-        # NeighborList.cell_order) and no periodic wrap intervenes; sort the others
-        for q in range(indptr[i] + 1, pos):
-            if indices[q] < indices[q - 1]:
-                indices[indptr[i]:pos].sort()
-                break
+def compact_rows(buf, indptr, indices):
+    """Copy the padded rows of ``buf`` into the CSR ``indices``."""
+    for i in prange(indptr.size - 1):
+        a = indptr[i]
+        for q in range(indptr[i + 1] - a):
+            indices[a + q] = buf[i, q]
 
 
 @njit(cache=True, parallel=True)

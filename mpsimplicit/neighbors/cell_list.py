@@ -31,9 +31,13 @@ class NeighborList:
         Period length per axis [m], 0 where the axis is not periodic.
     period_lo : (d,) array
         Lower bound of the periodic interval per axis [m] (ignored on other axes).
+    spacing : float, optional
+        Particle spacing ``l0`` [m]; sizes the first row capacity of the one-pass search
+        (twice the lattice count). Rows longer than the capacity make it grow (counted in
+        ``regrowths``), never a crash.
     """
 
-    def __init__(self, re_max: float, skin: float, period, period_lo=None):
+    def __init__(self, re_max: float, skin: float, period, period_lo=None, spacing=None):
         self.re_max = float(re_max)
         self.skin = float(skin)
         self.cutoff = self.re_max + self.skin
@@ -50,6 +54,9 @@ class NeighborList:
         self.x_ref = None
         self.builds = 0
         self.valid = False
+        self.spacing = spacing
+        self.capacity = 0          # row capacity of the one-pass search, grown on overflow
+        self.regrowths = 0
 
     def invalidate(self):
         """Force a rebuild on the next :meth:`update` (after particles were added/removed)."""
@@ -100,16 +107,34 @@ class NeighborList:
         cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
         counts = np.empty(n, dtype=np.int64)
         c2 = self.cutoff**2
-        _jit.count_pairs(x, cell_of, start, order, ncell, self.offsets, self.period, c2, counts)
+        if self.capacity == 0:
+            self.capacity = (2 * self._lattice_count(x.shape[1]) if self.spacing else 32)
+        while True:
+            buf = np.empty((n, self.capacity), dtype=np.int64)
+            _jit.fill_pairs_capped(x, cell_of, start, order, ncell, self.offsets, self.period,
+                                   c2, buf, counts)
+            most = int(counts.max()) if n else 0
+            if most <= self.capacity:
+                break
+            self.capacity = int(1.5 * most) + 1      # overflow: grow and search again
+            self.regrowths += 1
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(counts, out=indptr[1:])
         indices = np.empty(indptr[-1], dtype=np.int64)
-        _jit.fill_pairs(x, cell_of, start, order, ncell, self.offsets, self.period, c2,
-                        indptr, indices)
+        _jit.compact_rows(buf, indptr, indices)
         self.indptr, self.indices = indptr, indices
         self.x_ref = x.copy()
         self.builds += 1
         self.valid = True
+
+    def _lattice_count(self, d: int) -> int:
+        """Neighbours within the cutoff on the ideal lattice of spacing ``l0``."""
+        h = self.spacing
+        m = int(np.ceil(self.cutoff / h))
+        ax = np.arange(-m, m + 1) * h
+        g = np.meshgrid(*([ax] * d), indexing="ij")
+        r2 = sum(a**2 for a in g)
+        return int(np.count_nonzero((r2 > 0) & (r2 < self.cutoff**2)))
 
     @property
     def n_pairs(self) -> int:

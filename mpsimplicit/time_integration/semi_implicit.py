@@ -93,6 +93,9 @@ def pressure_system(model, n_star, n_old, surface, dt):
     shift = model.rho * model.compressibility / dt**2
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift)
+    if model.c_amg is not None:
+        system.hierarchy_matrix = assemble(s.x, model.neighbors, s.kind, surface, model.weight,
+                                           model.c_amg, shift).A
     func, needs_div = SOURCES[model.source]
     div_u = (ops.divergence(model.geometry(), s.u, model.weight, model.c_gradient,
                             rows=system.rows) if needs_div else None)
@@ -103,7 +106,8 @@ def pressure_system(model, n_star, n_old, surface, dt):
 
 def solve_pressure(model, system, b):
     s = model.state
-    p, result = model.solver.solve(system.A, b, x0=s.p[system.rows])
+    p, result = model.solver.solve(system.A, b, x0=s.p[system.rows],
+                                   hierarchy_matrix=system.hierarchy_matrix)
     model.timers["amg_setup"] = model.timers.get("amg_setup", 0.0) + result.setup_time
     model.timers["cg_solve"] = model.timers.get("cg_solve", 0.0) + result.solve_time
     s.p[:] = 0.0

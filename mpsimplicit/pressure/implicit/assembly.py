@@ -24,6 +24,7 @@ class PPESystem:
     A: sp.csr_matrix
     rows: np.ndarray       # (M,) particle index of each unknown
     unknown: np.ndarray    # (N,) unknown index of each particle, -1 if none
+    hierarchy_matrix: sp.csr_matrix | None = None   # optional AMG-only matrix, same rows
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0) -> PPESystem:
