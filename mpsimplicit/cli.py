@@ -1,4 +1,5 @@
-"""Command line: ``mpsimplicit list`` and ``mpsimplicit run CASE --out DIR [--set k=v ...]``."""
+"""Command line: ``mpsimplicit list``, ``mpsimplicit run CASE --out DIR [--set k=v ...]``,
+``mpsimplicit compare CASE --out DIR [--set k=v ...]``."""
 from __future__ import annotations
 
 import argparse
@@ -25,6 +26,13 @@ def _parser():
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter, e.g. --set l0=0.004 --set t_end=1.0")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
+    c = sub.add_parser("compare", help="run the implicit and weakly compressible models on "
+                       "one case and report accuracy, noise and cost side by side")
+    c.add_argument("case", help="case name (hydrostatic or dam-break)")
+    c.add_argument("--out", required=True, help="output folder (created)")
+    c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter for both runs")
+    c.add_argument("--quiet", action="store_true", help="no progress lines")
     return p
 
 
@@ -79,6 +87,23 @@ def _run(args):
     print(json.dumps(summary, indent=2))
 
 
+def _compare(args):
+    from .cases import get_case
+    from .compare import compare_variants
+    from .parameters import ConfigError, parse_assignments
+
+    overrides = parse_assignments(args.set)
+    get_case(args.case)
+    if "pressure" in overrides:
+        raise ConfigError("compare runs both pressure models; do not --set pressure")
+    rep = compare_variants(args.case, args.out, progress=not args.quiet, **overrides)
+    for v, m in rep["variants"].items():
+        keys = [k for k in m if not isinstance(m[k], list) and k != "file"]
+        print(f"{v}: " + ", ".join(f"{k} = {m[k]:.4g}" if isinstance(m[k], float)
+                                   else f"{k} = {m[k]}" for k in keys))
+    print(f"report: {Path(args.out) / 'report.md'}")
+
+
 def main(argv=None):
     from .model import BlowUpError
     from .parameters import ConfigError
@@ -89,6 +114,8 @@ def main(argv=None):
             _list(args.case)
         elif args.command == "run":
             _run(args)
+        elif args.command == "compare":
+            _compare(args)
     except ConfigError as err:
         print(f"mpsimplicit: error: {err}", file=sys.stderr)
         return 2

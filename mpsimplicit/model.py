@@ -16,6 +16,7 @@ from .neighbors import NeighborList
 from .parameters import SOLVER, ConfigError, validate
 from .particles import FLUID, ParticleState
 from .pressure.implicit import AMGCG, SOURCES
+from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
 from .weights import get_weight, lattice_constants
 
@@ -52,9 +53,13 @@ class Model:
     config : dict
         Solver parameters (see :data:`mpsimplicit.parameters.SOLVER`); missing keys take
         their defaults, unknown keys are rejected.
+    velocity_scale : float, optional
+        Estimate of the largest velocity [m/s] (e.g. ``sqrt(2 g H)``); sets the sound speed
+        of the weakly compressible model when ``sound_speed = 0``.
     """
 
-    def __init__(self, state: ParticleState, boundary: Boundary, config: dict | None = None):
+    def __init__(self, state: ParticleState, boundary: Boundary, config: dict | None = None,
+                 velocity_scale: float | None = None):
         known = {p.name for p in SOLVER}
         cfg = validate(SOLVER, {k: v for k, v in (config or {}).items() if k in known})
         self.config = cfg
@@ -73,9 +78,23 @@ class Model:
         ra = cfg["amg_radius"]
         self.c_amg = (lattice_constants(self.weight, ra * l0, l0, d)
                       if 0 < ra < cfg["re_laplacian"] else None)
+        self.pressure_model = cfg["pressure"]
+        self.eos_gamma = cfg["eos_gamma"]
+        self.sound_speed = None
+        if self.pressure_model == "weakly_compressible":
+            if cfg["sound_speed"] <= 0 and not velocity_scale:
+                raise ConfigError("sound_speed = 0 asks for c0 from the case's velocity "
+                                  "scale, and this model has none: give sound_speed > 0 [m/s]")
+            self.sound_speed = sound_speed(cfg, velocity_scale or 0.0)
+            if velocity_scale and self.sound_speed < velocity_scale:
+                raise ConfigError(f"sound_speed = {self.sound_speed:g} m/s is below the "
+                                  f"estimated maximum velocity {velocity_scale:.3g} m/s: need "
+                                  f"c0 >= that (10x is usual; sound_speed_factor >= 1)")
+        self.velocity_scale = velocity_scale
         self.source = cfg["source"]
         self.source_gamma = cfg["source_gamma"]
-        self.source_needs_old_density = self.source == "tanaka_masunaga"
+        self.source_needs_old_density = (self.source == "tanaka_masunaga"
+                                         and self.pressure_model == "implicit")
         if self.source not in SOURCES:
             raise ConfigError(f"unknown source {self.source!r}; choose {', '.join(SOURCES)}")
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
@@ -141,7 +160,7 @@ class Model:
         """The next time step [s] from the CFL and viscous limits (or the fixed ``dt``)."""
         c = self.config
         return timestep.stable_dt(self.state.u[self.fluid_rows], self.l0, self.nu, c["cfl"],
-                                  c["visc_number"], c["dt_max"], c["dt"])
+                                  c["visc_number"], c["dt_max"], c["dt"], self.sound_speed)
 
     def step(self, dt: float):
         """Advance one semi-implicit step; returns :class:`StepInfo`."""

@@ -50,7 +50,8 @@ def build(config: dict) -> Model:
     pad = t + 2 * l0
     boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
                         domain_hi=np.array([W + pad, 3 * Ht]), outflows=outflows)
-    return Model(state, boundary, config)
+    g = float(np.linalg.norm(config["body_force"]))
+    return Model(state, boundary, config, velocity_scale=np.sqrt(2 * g * Hc))
 
 
 def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:

@@ -39,7 +39,8 @@ def build(config: dict) -> Model:
     cfg = dict(config)
     if len(cfg["body_force"]) != d:
         cfg["body_force"] = [0.0] * (d - 1) + [-9.81]
-    return Model(state, boundary, cfg)
+    g = float(np.linalg.norm(cfg["body_force"]))
+    return Model(state, boundary, cfg, velocity_scale=np.sqrt(2 * g * H))
 
 
 def compare(results, t_from: float = 0.5) -> dict:

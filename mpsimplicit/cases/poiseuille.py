@@ -32,7 +32,8 @@ def build(config: dict) -> Model:
     boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
                         domain_hi=np.array([period_len + pad, L + pad]),
                         period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
-    return Model(state, boundary, config)
+    u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
+    return Model(state, boundary, config, velocity_scale=u_max or None)
 
 
 def analytic(y, t, F, nu, L, terms: int = 200):

@@ -1,4 +1,10 @@
-"""The semi-implicit MPS step of Koshizuka & Oka (1996), one named call per stage."""
+"""The MPS step of Koshizuka & Oka (1996), one named call per stage.
+
+The pressure stage is the only place the two pressure models differ: ``implicit`` solves
+the pressure Poisson equation (semi-implicit MPS), ``weakly_compressible`` evaluates the
+Tait equation of state (WC-MPS). Everything else (neighbours, explicit terms, walls,
+gradient, collisions, output) is shared.
+"""
 from __future__ import annotations
 
 import time
@@ -9,9 +15,11 @@ import numpy as np
 
 from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
+from ..particles import DUMMY
 from ..physics import collision, viscosity
 from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
 from ..pressure.implicit.solver import SolveResult
+from ..pressure.weakly_compressible import tait
 
 
 @dataclass
@@ -47,15 +55,21 @@ def step(model, dt: float) -> StepInfo:
     with phase(model, "free_surface"):
         n_star = number_density(model)
         surface = free_surface(model, n_star)
-    with phase(model, "assembly"):
-        system, b = pressure_system(model, n_star, n_old, surface, dt)
-    result = solve_pressure(model, system, b)
+    if model.pressure_model == "implicit":
+        with phase(model, "assembly"):
+            system, b = pressure_system(model, n_star, n_old, surface, dt)
+        result = solve_pressure(model, system, b)
+        n_unknowns = system.rows.size
+    else:
+        with phase(model, "equation_of_state"):
+            result = state_equation_pressure(model, n_star, surface)
+        n_unknowns = 0
     with phase(model, "correction"):
         correct(model, dt, fluid, u_star)
     with phase(model, "boundaries"):
         collide(model, dt, fluid)
         removed = boundaries(model)
-    return StepInfo(dt, result, system.rows.size, int(surface.sum()), removed)
+    return StepInfo(dt, result, n_unknowns, int(surface.sum()), removed)
 
 
 def number_density(model):
@@ -114,6 +128,17 @@ def solve_pressure(model, system, b):
     s.p[system.rows] = np.maximum(p, 0.0)
     copy_dummy_pressure(s)
     return result
+
+
+def state_equation_pressure(model, n_star, surface):
+    """WC-MPS: Tait pressure for fluid and wall particles, zero on the surface, clipped
+    at zero, dummies copied from their wall particle."""
+    s = model.state
+    p = tait(n_star, model.c_density.n0, model.rho, model.sound_speed, model.eos_gamma)
+    p[surface | (s.kind == DUMMY)] = 0.0
+    s.p[:] = np.maximum(p, 0.0)
+    copy_dummy_pressure(s)
+    return SolveResult(0, 0.0, True, 0.0, 0.0)
 
 
 def correct(model, dt, fluid, u_star):

@@ -1,22 +1,25 @@
-"""Time-step limits: ``dt = min(cfl l0/|u|max, visc_number l0^2/nu, dt_max)`` or a fixed dt."""
+"""Time-step limits: ``dt = min(cfl l0/|u|max, visc_number l0^2/nu, dt_max)``, plus the
+acoustic limit ``cfl l0 / c0`` for the weakly compressible model, or a fixed dt."""
 from __future__ import annotations
 
 import numpy as np
 
 
 def limits(u_fluid: np.ndarray, l0: float, nu: float, cfl: float, visc_number: float,
-           dt_max: float) -> dict:
+           dt_max: float, sound_speed: float | None = None) -> dict:
     """Each limit [s] by name (``inf`` where it does not apply)."""
     umax = float(np.sqrt((u_fluid**2).sum(axis=1).max())) if u_fluid.size else 0.0
     return {
         "cfl": cfl * l0 / umax if umax > 0 else np.inf,
         "viscous": visc_number * l0**2 / nu if nu > 0 else np.inf,
         "dt_max": dt_max,
+        "acoustic": cfl * l0 / sound_speed if sound_speed else np.inf,
     }
 
 
-def stable_dt(u_fluid, l0, nu, cfl, visc_number, dt_max, fixed: float = 0.0) -> float:
+def stable_dt(u_fluid, l0, nu, cfl, visc_number, dt_max, fixed: float = 0.0,
+              sound_speed: float | None = None) -> float:
     """The step to take: ``fixed`` if positive, else the smallest limit."""
     if fixed > 0:
         return fixed
-    return min(limits(u_fluid, l0, nu, cfl, visc_number, dt_max).values())
+    return min(limits(u_fluid, l0, nu, cfl, visc_number, dt_max, sound_speed).values())
