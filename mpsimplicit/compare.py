@@ -17,7 +17,7 @@ Metrics
   ``rho g H``), both averaged over the frames with ``t >= t_end / 2``
 - dam break: ``front_rrmse_experiment`` (Koshizuka et al. 1995) and
   ``front_rrmse_martin_moyce`` (Martin & Moyce 1952) over the reference points inside the
-  simulated time, and the pressure at a probe on the right wall near the bottom:
+  simulated time and before the surge reaches the far wall, and the pressure at a probe on the right wall near the bottom:
   ``probe_roughness`` = RMS of the series minus its 5-frame moving average over
   ``rho g H_column``
 """
@@ -105,10 +105,13 @@ def case_metrics(case: str, results) -> dict:
 
         T, Z = front_series(results)
         out["front_T"], out["front_Z"] = T.tolist(), Z.tolist()
+        z_wall = cfg["tank_width"] / cfg["column_width"]
         for key, name in (("experiment", "koshizuka_1995_experiment_front.csv"),
                           ("martin_moyce", "martin_moyce_1952_n2_2_front.csv")):
             ref = load_reference(name)
-            sel = ref[:, 0] <= T.max()
+            # reference points inside the simulated time and before the surge reaches the
+            # far wall (the experiments' flumes were longer than this tank)
+            sel = (ref[:, 0] <= T.max()) & (ref[:, 1] < z_wall)
             out[f"front_rrmse_{key}"] = rrmse(np.interp(ref[sel, 0], T, Z), ref[sel, 1])
             out[f"front_points_{key}"] = int(sel.sum())
         l0 = cfg["l0"]
@@ -170,6 +173,20 @@ SCALARS = [("steps", "time steps"), ("mean_dt_s", "mean dt [s]"), ("wall_s", "wa
            ("front_rrmse_experiment", "front RRMSE vs Koshizuka et al. 1995"),
            ("front_rrmse_martin_moyce", "front RRMSE vs Martin & Moyce 1952"),
            ("probe_roughness", "probe pressure roughness / rho g H")]
+
+
+def refresh(case: str, out) -> dict:
+    """Recompute the file-based metrics, plots and report of an earlier comparison in
+    ``out`` (run times and step counts are kept from its ``compare.json``)."""
+    out = Path(out)
+    report = json.loads((out / "compare.json").read_text())
+    results = {v: read(out / v / f"{case}.h5") for v in VARIANTS}
+    for v in VARIANTS:
+        report["variants"][v].update(case_metrics(case, results[v]))
+    (out / "compare.json").write_text(json.dumps(report, indent=2))
+    plots = _plots(case, report, results, out)
+    (out / "report.md").write_text(_markdown(case, report, plots))
+    return report
 
 
 def _markdown(case, report, plots) -> str:
