@@ -34,6 +34,7 @@ from . import operators as ops
 from .io import read
 from .neighbors import NeighborList
 from .particles import DUMMY, FLUID
+from .cases.hydrostatic import hydrostatic_error
 from .simulation import Simulation
 from .weights import get_weight, lattice_constants
 
@@ -44,14 +45,6 @@ def rrmse(sim, ref) -> float:
     """The seed's accuracy metric ``sqrt(sum (sim - ref)^2 / sum ref^2)``."""
     sim, ref = np.asarray(sim, float), np.asarray(ref, float)
     return float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2)))
-
-
-def hydrostatic_error(frame, cfg):
-    """``p - rho g (H - y)`` over fluid particles and the reference values."""
-    f = frame.kind == FLUID
-    g = float(np.linalg.norm(cfg["body_force"]))
-    ref = cfg["rho"] * g * (cfg["water_depth"] - frame.x[f, -1])
-    return frame.p[f] - ref, ref
 
 
 def volume_spread(frame, cfg) -> float:

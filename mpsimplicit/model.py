@@ -52,7 +52,8 @@ class Model:
     boundary : Boundary
     config : dict
         Solver parameters (see :data:`mpsimplicit.parameters.SOLVER`); missing keys take
-        their defaults, unknown keys are rejected.
+        their defaults, unknown keys are rejected (a case passes
+        ``parameters.solver_part(config)``).
     velocity_scale : float, optional
         Estimate of the largest velocity [m/s] (e.g. ``sqrt(2 g H)``); sets the sound speed
         of the weakly compressible model when ``sound_speed = 0``.
@@ -60,8 +61,7 @@ class Model:
 
     def __init__(self, state: ParticleState, boundary: Boundary, config: dict | None = None,
                  velocity_scale: float | None = None):
-        known = {p.name for p in SOLVER}
-        cfg = validate(SOLVER, {k: v for k, v in (config or {}).items() if k in known})
+        cfg = validate(SOLVER, config or {})
         self.config = cfg
         self.state = state
         d = state.dim

@@ -171,6 +171,12 @@ def validate(params, overrides: dict, defaults: dict | None = None) -> dict:
     return config
 
 
+def solver_part(config: dict) -> dict:
+    """The solver parameters of a full case configuration."""
+    names = {p.name for p in SOLVER}
+    return {k: v for k, v in config.items() if k in names}
+
+
 def parse_assignments(items) -> dict:
     """``["l0=0.004", "t_end=1"]`` -> ``{"l0": "0.004", "t_end": "1"}``."""
     out = {}

@@ -65,3 +65,11 @@ def test_parameter_docs_in_sync():
 
     doc = Path(__file__).resolve().parent.parent / "docs" / "parameters.md"
     assert doc.read_text() == markdown()
+
+
+def test_model_rejects_unknown_solver_key():
+    from mpsimplicit.model import Model
+
+    model, _ = cases.build("hydrostatic", l0=0.05)
+    with pytest.raises(ConfigError, match="unknown parameter 'l00'"):
+        Model(model.state, model.boundary, {"l00": 0.01})

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..boundaries import Outflow
 from ..model import Boundary, Model
-from ..parameters import ConfigError, Parameter as P
+from ..parameters import solver_part, ConfigError, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
 
 NAME = "dam-break"
@@ -51,7 +51,7 @@ def build(config: dict) -> Model:
     boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
                         domain_hi=np.array([W + pad, 3 * Ht]), outflows=outflows)
     g = float(np.linalg.norm(config["body_force"]))
-    return Model(state, boundary, config, velocity_scale=np.sqrt(2 * g * Hc))
+    return Model(state, boundary, solver_part(config), velocity_scale=np.sqrt(2 * g * Hc))
 
 
 def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Boundary, Model
-from ..parameters import ConfigError, Parameter as P
+from ..parameters import solver_part, ConfigError, Parameter as P
 from ..particles import FLUID, WALL, ParticleState, fluid_block, layers_needed, tank
 
 NAME = "hydrostatic"
@@ -40,15 +40,16 @@ def build(config: dict) -> Model:
     if len(cfg["body_force"]) != d:
         cfg["body_force"] = [0.0] * (d - 1) + [-9.81]
     g = float(np.linalg.norm(cfg["body_force"]))
-    return Model(state, boundary, cfg, velocity_scale=np.sqrt(2 * g * H))
+    return Model(state, boundary, solver_part(cfg), velocity_scale=np.sqrt(2 * g * H))
 
 
 def compare(results, t_from: float = 0.5) -> dict:
     """Time-averaged pressure of the floor wall particles (away from the side walls) against
-    ``rho g H``, over the frames with ``t >= t_from``."""
+    ``rho g H``, and the RRMSE of the fluid pressure against ``rho g (H - y)``, over the
+    frames with ``t >= t_from``."""
     cfg = results.config
     H, l0, rho = cfg["water_depth"], cfg["l0"], cfg["rho"]
-    g = abs(cfg["body_force"][-1]) if len(cfg["body_force"]) == cfg["dim"] else 9.81
+    g = float(np.linalg.norm(cfg["body_force"]))
     ref = rho * g * H
     vals, errs = [], []
     for fr in results:
@@ -58,16 +59,22 @@ def compare(results, t_from: float = 0.5) -> dict:
                  & np.all((fr.x[:, :-1] > 3 * l0)
                           & (fr.x[:, :-1] < np.array(_lateral(cfg)) - 3 * l0), axis=1))
         vals.append(fr.p[floor].mean())
-        fl = fr.kind == FLUID
-        y_top = H - 0.5 * l0
-        exact = rho * g * np.maximum(y_top - fr.x[fl, -1], 0.0)
-        errs.append(np.sqrt(np.sum((fr.p[fl] - exact) ** 2) / np.sum(exact**2)))
+        err, exact = hydrostatic_error(fr, cfg)
+        errs.append(np.sqrt(np.sum(err**2) / np.sum(exact**2)))
     if not vals:
         raise ValueError(f"no frames after t = {t_from} s to average")
     p_bottom = float(np.mean(vals))
     return {"bottom_pressure": p_bottom, "reference": ref,
             "bottom_relative_error": abs(p_bottom - ref) / ref,
             "profile_rrmse": float(np.mean(errs)), "frames": len(vals)}
+
+
+def hydrostatic_error(frame, cfg):
+    """``p - rho g (H - y)`` over the fluid particles of a frame, and ``rho g (H - y)``."""
+    f = frame.kind == FLUID
+    g = float(np.linalg.norm(cfg["body_force"]))
+    ref = cfg["rho"] * g * (cfg["water_depth"] - frame.x[f, -1])
+    return frame.p[f] - ref, ref
 
 
 def _lateral(cfg):

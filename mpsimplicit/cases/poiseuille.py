@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Boundary, Model
-from ..parameters import Parameter as P
+from ..parameters import solver_part, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
 
 NAME = "poiseuille"
@@ -33,7 +33,7 @@ def build(config: dict) -> Model:
                         domain_hi=np.array([period_len + pad, L + pad]),
                         period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
     u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
-    return Model(state, boundary, config, velocity_scale=u_max or None)
+    return Model(state, boundary, solver_part(config), velocity_scale=u_max or None)
 
 
 def analytic(y, t, F, nu, L, terms: int = 200):

@@ -73,7 +73,6 @@ def step(model, dt: float) -> StepInfo:
 
 
 def number_density(model):
-    s = model.state
     return ops.number_density(model.geometry(), model.weight, model.c_density.re)
 
 
@@ -96,9 +95,8 @@ def predict(model, acc, dt, fluid):
 
 
 def free_surface(model, n_star):
-    s = model.state
     count = ops.neighbor_count(model.geometry(), model.c_density.re)
-    return detect_free_surface(s.kind, n_star, count, model.c_density.n0,
+    return detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
                                model.c_density.count, model.beta, model.beta_count)
 
 
