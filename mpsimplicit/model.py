@@ -15,7 +15,7 @@ from .boundaries import PlaneWalls
 from .neighbors import NeighborList
 from .parameters import SOLVER, ConfigError, validate
 from .particles import FLUID, ParticleState
-from .pressure.implicit import AMGCG, SOURCES
+from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
 from .weights import get_weight, lattice_constants
@@ -95,8 +95,6 @@ class Model:
         self.source_gamma = cfg["source_gamma"]
         self.source_needs_old_density = (self.source == "tanaka_masunaga"
                                          and self.pressure_model == "implicit")
-        if self.source not in SOURCES:
-            raise ConfigError(f"unknown source {self.source!r}; choose {', '.join(SOURCES)}")
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"])

@@ -56,6 +56,7 @@ class NeighborList:
         self.valid = False
         self.spacing = spacing
         self.capacity = 0          # row capacity of the one-pass search, grown on overflow
+        self._buf = None
         self.regrowths = 0
 
     def invalidate(self):
@@ -110,7 +111,9 @@ class NeighborList:
         if self.capacity == 0:
             self.capacity = (2 * self._lattice_count(x.shape[1]) if self.spacing else 32)
         while True:
-            buf = np.empty((n, self.capacity), dtype=np.int64)
+            if self._buf is None or self._buf.shape != (n, self.capacity):
+                self._buf = np.empty((n, self.capacity), dtype=np.int64)   # reused
+            buf = self._buf
             _jit.fill_pairs_capped(x, cell_of, start, order, ncell, self.offsets, self.period,
                                    c2, buf, counts)
             most = int(counts.max()) if n else 0
@@ -129,12 +132,10 @@ class NeighborList:
 
     def _lattice_count(self, d: int) -> int:
         """Neighbours within the cutoff on the ideal lattice of spacing ``l0``."""
-        h = self.spacing
-        m = int(np.ceil(self.cutoff / h))
-        ax = np.arange(-m, m + 1) * h
-        g = np.meshgrid(*([ax] * d), indexing="ij")
-        r2 = sum(a**2 for a in g)
-        return int(np.count_nonzero((r2 > 0) & (r2 < self.cutoff**2)))
+        from ..weights import ideal_lattice
+
+        pts = ideal_lattice(d, int(np.ceil(self.cutoff / self.spacing))) * self.spacing
+        return int(np.count_nonzero((pts**2).sum(axis=1) < self.cutoff**2))
 
     @property
     def n_pairs(self) -> int:

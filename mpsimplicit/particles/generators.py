@@ -86,12 +86,11 @@ def tank(interior, height: float, l0: float, n_layers: int, wall_layers: int = 1
     x = x[keep]
     layer = np.floor(depth[keep] / l0 + 1e-9).astype(np.int64)
     state = _walls_state(x, layer, wall_layers)
-    top = height
     planes = []
     for a in range(d - 1):
         lo = [0.0] * d
-        hi = [c * l0 for c in lateral] + [top]
-        for side, pos, sign in ((0, 0.0, 1.0), (1, lateral[a] * l0, -1.0)):
+        hi = [c * l0 for c in lateral] + [height]
+        for pos, sign in ((0.0, 1.0), (lateral[a] * l0, -1.0)):
             normal = [0.0] * d
             normal[a] = sign
             point = [0.0] * d
