@@ -125,16 +125,19 @@ class Results:
     def __len__(self):
         return len(self._names)
 
+    @staticmethod
+    def _frame(g) -> Frame:
+        return Frame(float(g.attrs["time"]), int(g.attrs["step"]), g["x"][()], g["u"][()],
+                     g["p"][()], g["kind"][()], g["id"][()])
+
     def __getitem__(self, k) -> Frame:
-        name = self._names[k]
         with h5py.File(self.path, "r", locking=False) as f:
-            g = f["steps"][name]
-            return Frame(float(g.attrs["time"]), int(g.attrs["step"]), g["x"][()], g["u"][()],
-                         g["p"][()], g["kind"][()], g["id"][()])
+            return self._frame(f["steps"][self._names[k]])
 
     def __iter__(self):
-        for k in range(len(self)):
-            yield self[k]
+        with h5py.File(self.path, "r", locking=False) as f:   # one open for all frames
+            for name in self._names:
+                yield self._frame(f["steps"][name])
 
 
 def read(path) -> Results:
