@@ -1,5 +1,11 @@
-"""Command line: ``mpsimplicit list``, ``mpsimplicit run CASE --out DIR [--set k=v ...]``,
-``mpsimplicit compare CASE --out DIR [--set k=v ...]``."""
+"""Command line.
+
+``mpsimplicit list [CASE]``, ``init CASE > case.toml``, ``check CASE|FILE``,
+``run CASE|FILE [--out DIR] [--set k=v ...]``, ``run --restart CHECKPOINT``,
+``compare CASE --out DIR``, ``probes OUT.h5 --csv DIR``, ``plot OUT.h5 --time T --field F``,
+``animate OUT.h5``. Configuration errors exit with status 2 and a one-line message, a
+blow-up with 3, an interrupted run (checkpoint written) with 130.
+"""
 from __future__ import annotations
 
 import argparse
@@ -20,12 +26,25 @@ def _parser():
     sub = p.add_subparsers(dest="command", required=True)
     ls = sub.add_parser("list", help="list the cases and their parameters")
     ls.add_argument("case", nargs="?", help="show the parameters of one case")
-    r = sub.add_parser("run", help="run a case")
-    r.add_argument("case", help="case name (see `mpsimplicit list`)")
-    r.add_argument("--out", required=True, help="output folder (created)")
+    i = sub.add_parser("init", help="print a commented case file (TOML) of a case: "
+                       "mpsimplicit init dam-break > case.toml")
+    i.add_argument("case", help="case name (see `mpsimplicit list`)")
+    ck = sub.add_parser("check", help="validate a case (name or case file) and build its "
+                        "particles without running")
+    ck.add_argument("case", help="case name or case file (.toml)")
+    ck.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    r = sub.add_parser("run", help="run a case (by name or from a case file), or continue "
+                       "one with --restart")
+    r.add_argument("case", nargs="?", help="case name (see `mpsimplicit list`) or case file "
+                   "(.toml, see `mpsimplicit init`)")
+    r.add_argument("--out", help="output folder (created; default: results)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter, e.g. --set l0=0.004 --set t_end=1.0")
-    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--restart", metavar="CHECKPOINT",
+                   help="continue the run of this checkpoint (NAME.checkpoint.h5 beside "
+                   "the output); --set may change t_end and the output intervals")
+    r.add_argument("--quiet", action="store_true", help="no progress display")
+    r.add_argument("--verbose", action="store_true", help="one progress line per step")
     c = sub.add_parser("compare", help="run the implicit and weakly compressible models on "
                        "one case and report accuracy, noise and cost side by side")
     c.add_argument("case", help="case name (hydrostatic or dam-break)")
@@ -33,7 +52,38 @@ def _parser():
     c.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a parameter for both runs")
     c.add_argument("--quiet", action="store_true", help="no progress lines")
+    pr = sub.add_parser("probes", help="export the probe and gauge samples of an output "
+                        "file to CSV")
+    pr.add_argument("file", help="output file (.h5)")
+    pr.add_argument("--csv", required=True, metavar="DIR", help="folder for the CSV files")
+    pl = sub.add_parser("plot", help="PNG snapshot of an output file coloured by a field")
+    pl.add_argument("file", help="output file (.h5)")
+    pl.add_argument("--time", type=float, help="time [s] (nearest frame; default: last)")
+    pl.add_argument("--field", default="pressure",
+                    help="pressure, speed, ux, uy, uz, kind, id or a model field")
+    pl.add_argument("--out", help="PNG file (default: beside the output file)")
+    pl.add_argument("--vmin", type=float)
+    pl.add_argument("--vmax", type=float)
+    an = sub.add_parser("animate", help="animated GIF (or MP4 with ffmpeg) of every frame")
+    an.add_argument("file", help="output file (.h5)")
+    an.add_argument("--field", default="pressure")
+    an.add_argument("--out", help="file ending in .gif or .mp4 (default: GIF beside input)")
+    an.add_argument("--fps", type=int, default=10)
+    an.add_argument("--vmin", type=float)
+    an.add_argument("--vmax", type=float)
     return p
+
+
+def _resolve(spec: str, sets) -> tuple[str, dict]:
+    """Case name or case file + --set overrides -> (case name, overrides)."""
+    from .casefile import load
+    from .parameters import parse_assignments
+
+    overrides = parse_assignments(sets)
+    if spec.endswith(".toml") or Path(spec).is_file():
+        name, from_file = load(spec)
+        return name, {**from_file, **overrides}
+    return spec, overrides
 
 
 def _list(case):
@@ -56,35 +106,79 @@ def _list(case):
 
 def _run(args):
     from . import cases
-    from .parameters import parse_assignments
+    from .parameters import ConfigError, parse_assignments
     from .simulation import Simulation
 
-    overrides = parse_assignments(args.set)
-    model, config = cases.build(args.case, **overrides)
-    out = Path(args.out)
-    path = out / f"{args.case}.h5"
-    n = model.state.n
-    print(f"{args.case}: {n} particles ({int((model.state.kind == 0).sum())} fluid), "
-          f"l0 = {config['l0']:g} m, t_end = {config['t_end']:g} s -> {path}",
-          file=sys.stderr)
+    mode = "verbose" if args.verbose else (False if args.quiet else True)
+    if args.restart:
+        if args.case:
+            raise ConfigError("give either a case or --restart CHECKPOINT, not both")
+        sim = Simulation.restart(args.restart, progress=mode, **parse_assignments(args.set))
+        name, config, model = sim.case, sim.config, sim.model
+        print(f"{name}: continuing from step {sim.steps}, t = {sim.time:.6g} s to "
+              f"t_end = {sim.t_end:g} s -> {sim.path}", file=sys.stderr)
+    else:
+        if not args.case:
+            raise ConfigError("give a case name or case file (see `mpsimplicit list`), or "
+                              "--restart CHECKPOINT")
+        name, overrides = _resolve(args.case, args.set)
+        model, config = cases.build(name, **overrides)
+        out = Path(args.out or "results")
+        sim = Simulation(model, config["t_end"], config["output_interval"],
+                         path=out / f"{name}.h5", case=name, config=config, progress=mode)
+        n = model.state.n
+        print(f"{name}: {n} particles ({int((model.state.kind == 0).sum())} fluid), "
+              f"l0 = {config['l0']:g} m, t_end = {config['t_end']:g} s -> {sim.path}",
+              file=sys.stderr)
+    path = sim.path
     t0 = time.perf_counter()
-    sim = Simulation(model, config["t_end"], config["output_interval"], path=path,
-                     case=args.case, config=config, progress=not args.quiet).run()
+    sim.run()
     wall = time.perf_counter() - t0
     its = [h.solve.iterations for h in sim.history]
-    summary = {"case": args.case, "file": str(path), "steps": sim.steps,
-               "simulated_time_s": sim.time, "wall_time_s": wall,
+    summary = {"case": name, "file": str(path), "xdmf": str(path.with_suffix(".xdmf")),
+               "checkpoint": str(sim.checkpoint_path), "log": str(sim.log_path),
+               "steps": sim.steps, "simulated_time_s": sim.time, "wall_time_s": wall,
                "mean_cg_iterations": sum(its) / max(len(its), 1),
                "unconverged_solves": sim.unconverged, "particles_removed": model.removed}
     try:
         from .io import read
 
-        summary["compare"] = {k: v for k, v in cases.get_case(args.case).compare(
+        summary["compare"] = {k: v for k, v in cases.get_case(name).compare(
             read(path)).items() if not isinstance(v, list)}
     except Exception as err:  # comparison is a convenience; the run itself succeeded
         summary["compare_error"] = str(err)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    (path.parent / "summary.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary, indent=2))
+
+
+def _check(args):
+    from . import cases
+
+    name, overrides = _resolve(args.case, args.set)
+    model, config = cases.build(name, **overrides)
+    from .probes import Probes
+
+    Probes.from_config(config, model.state.dim)
+    print(f"{name}: valid; {model.state.n} particles "
+          f"({int((model.state.kind == 0).sum())} fluid), l0 = {config['l0']:g} m, "
+          f"t_end = {config['t_end']:g} s")
+
+
+def _probes(args):
+    from .probes import write_csv
+
+    for path in write_csv(_read(args.file), args.csv):
+        print(path)
+
+
+def _read(path):
+    from .io import read
+    from .parameters import ConfigError
+
+    try:
+        return read(path)
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"cannot read output file {path!r}: {err}") from None
 
 
 def _compare(args):
@@ -107,6 +201,7 @@ def _compare(args):
 def main(argv=None):
     from .model import BlowUpError
     from .parameters import ConfigError
+    from .simulation import RunInterrupted
 
     args = _parser().parse_args(argv)
     try:
@@ -116,12 +211,31 @@ def main(argv=None):
             _run(args)
         elif args.command == "compare":
             _compare(args)
+        elif args.command == "init":
+            from .casefile import template
+
+            print(template(args.case), end="")
+        elif args.command == "check":
+            _check(args)
+        elif args.command == "probes":
+            _probes(args)
+        elif args.command == "plot":
+            from .plotting import snapshot
+
+            print(snapshot(args.file, args.out, args.time, args.field, args.vmin, args.vmax))
+        elif args.command == "animate":
+            from .plotting import animate
+
+            print(animate(args.file, args.out, args.field, args.fps, args.vmin, args.vmax))
     except ConfigError as err:
         print(f"mpsimplicit: error: {err}", file=sys.stderr)
         return 2
     except BlowUpError as err:
         print(f"mpsimplicit: {err} (frames so far are in the output file)", file=sys.stderr)
         return 3
+    except RunInterrupted as err:
+        print(f"mpsimplicit: stopped by {err}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
         print("mpsimplicit: interrupted; frames so far are in the output file",
               file=sys.stderr)

@@ -12,6 +12,7 @@ import numpy as np
 
 from . import operators as ops
 from .boundaries import PlaneWalls
+from .errors import BlowUpError
 from .neighbors import NeighborList
 from .parameters import SOLVER, ConfigError, validate
 from .particles import FLUID, ParticleState
@@ -19,10 +20,6 @@ from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
 from .weights import get_weight, lattice_constants
-
-
-class BlowUpError(RuntimeError):
-    """The run became invalid (NaN, or particles outside the domain)."""
 
 
 @dataclass
@@ -152,6 +149,24 @@ class Model:
             self._fluid_rows = None
             self.removed += k
         return k
+
+    # -- restart -------------------------------------------------------------------------
+    def checkpoint_state(self) -> dict:
+        """Everything beyond the particle arrays that the next steps depend on."""
+        nl = self.neighbors
+        return {"removed": self.removed,
+                "neighbor_x_ref": nl.x_ref if nl.valid else None}
+
+    def restore(self, state: ParticleState, saved: dict):
+        """Continue from a checkpoint: the particle ``state`` and ``checkpoint_state()``."""
+        self.state = state
+        self._fluid_rows = None
+        self.removed = int(saved.get("removed", 0))
+        x_ref = saved.get("neighbor_x_ref")
+        if x_ref is not None and x_ref.shape == state.x.shape:
+            self.neighbors.build(np.ascontiguousarray(x_ref))   # the list the run had
+        else:
+            self.neighbors.invalidate()
 
     # -- stepping ------------------------------------------------------------------------
     def time_step(self) -> float:

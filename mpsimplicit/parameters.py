@@ -7,7 +7,10 @@ the key, the value and what is allowed.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import difflib
+
+from dataclasses import dataclass, field, replace
+import json
 import math
 
 
@@ -27,6 +30,7 @@ class Parameter:
     low_open: bool = False    # True: value must be > low (else >= low)
     high_open: bool = False
     choices: tuple = field(default=())
+    group: str = ""           # section of a case file (see GROUPS); "" -> set by the table
 
     def allowed(self) -> str:
         if self.choices:
@@ -37,30 +41,34 @@ class Parameter:
         hi = "" if self.high is None else f" {'<' if self.high_open else '<='} {self.high:g}"
         return f"{lo}{self.name}{hi}"
 
-    def parse(self, value):
-        """Convert ``value`` (possibly a CLI string) and check it."""
+    TYPE_WORDS = {"float": "number", "int": "integer", "str": "string",
+                  "vector": "list of numbers", "points": "list of points (lists of numbers)"}
+
+    def parse(self, value, strict: bool = False):
+        """Convert ``value`` and check it. ``strict`` (values from a case file): the value
+        must already have the right type; otherwise strings are converted (``--set``)."""
         try:
-            v = self._convert(value)
-        except (TypeError, ValueError):
-            raise ConfigError(f"{self.name} = {value!r}: expected a {self.type} "
-                              f"({self.allowed()}) [{self.unit}]") from None
+            v = self._convert(value, strict)
+        except (TypeError, ValueError, OverflowError):
+            raise ConfigError(f"{self.name} = {value!r}: expected a {self.TYPE_WORDS[self.type]}"
+                              f" ({self.allowed()}) [{self.unit}]") from None
         self.check(v)
         return v
 
-    def _convert(self, value):
+    def _convert(self, value, strict=False):
+        if isinstance(value, bool):
+            raise TypeError
+        if strict and isinstance(value, str) and self.type != "str":
+            raise TypeError
         if self.type == "float":
-            if isinstance(value, bool):
-                raise TypeError
             v = float(value)
             if not math.isfinite(v):
                 raise ValueError
             return v
         if self.type == "int":
-            if isinstance(value, bool):
-                raise TypeError
             if isinstance(value, str):
                 return int(value)
-            if float(value) != int(value):
+            if isinstance(value, float) and (strict or value != int(value)):
                 raise ValueError
             return int(value)
         if self.type == "str":
@@ -70,10 +78,29 @@ class Parameter:
         if self.type == "vector":
             if isinstance(value, str):
                 value = [s for s in value.strip("[]() ").split(",") if s.strip()]
-            v = [float(s) for s in value]
-            if not v or not all(math.isfinite(c) for c in v):
+            if not isinstance(value, (list, tuple)):
+                raise TypeError
+            v = [_number(s, strict) for s in value]
+            if not v:
                 raise ValueError
             return v
+        if self.type == "points":
+            if isinstance(value, str):     # "x,y; x,y" or "[[x, y], [x, y]]"
+                text = value.strip()
+                if text.startswith("["):
+                    value = json.loads(text)
+                else:
+                    value = [[s for s in pt.split(",") if s.strip()]
+                             for pt in text.split(";") if pt.strip()]
+            if not isinstance(value, (list, tuple)):
+                raise TypeError
+            pts = []
+            for pt in value:
+                pt = [pt] if isinstance(pt, (int, float)) and not isinstance(pt, bool) else pt
+                if not isinstance(pt, (list, tuple)) or not pt or len(pt) > 3:
+                    raise ValueError
+                pts.append([_number(c, strict) for c in pt])
+            return pts
         raise TypeError
 
     def check(self, v):
@@ -86,6 +113,15 @@ class Parameter:
             if bad:
                 raise ConfigError(f"{self.name} = {v!r} is out of range: need {self.allowed()}"
                                   f" [{self.unit}]")
+
+
+def _number(value, strict):
+    if isinstance(value, bool) or (strict and isinstance(value, str)):
+        raise TypeError
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError
+    return v
 
 
 P = Parameter
@@ -146,7 +182,46 @@ SOLVER = [
     P("t_end", "float", 1.0, "s", "simulated end time", 0.0, low_open=True),
     P("output_interval", "float", 0.05, "s", "time between output frames", 0.0,
       low_open=True),
+    P("checkpoint_interval", "float", 0.0, "s",
+      "simulated time between restart checkpoints (0: only at the end or on interrupt)", 0.0),
+    P("max_particles", "int", 5_000_000, "-",
+      "refuse to build a case with more particles than this (guards against a mistyped l0)",
+      1),
+    P("pressure_probes", "points", [], "m",
+      "pressure probes: points, each with one coordinate per dimension, e.g. "
+      "[[0.584, 0.02]]; kernel-averaged pressure of the fluid and wall particles", ),
+    P("probe_radius", "float", 2.0, "l0", "averaging radius of the pressure probes", 0.0,
+      low_open=True),
+    P("level_gauges", "points", [], "m",
+      "water-level gauges: horizontal positions (x in 2D, [x, y] in 3D); the level is the "
+      "top of the connected fluid above that position"),
+    P("probe_interval", "float", 0.0, "s", "time between probe samples (0: every step)", 0.0),
 ]
+
+#: Sections of a case file, in the order the template writes them.
+GROUPS = {
+    "geometry": "case geometry and resolution",
+    "fluid": "fluid properties and forcing",
+    "operators": "MPS operators and neighbour search",
+    "pressure": "pressure model, PPE source and linear solver",
+    "collisions": "particle collisions and wall bounce",
+    "time": "time stepping",
+    "output": "output frames, checkpoints and size guard",
+    "probes": "pressure probes and water-level gauges",
+}
+_GROUP_OF = {
+    "l0": "geometry",
+    "rho": "fluid", "nu": "fluid", "body_force": "fluid",
+    "weight": "operators", "re_density": "operators", "re_gradient": "operators",
+    "re_laplacian": "operators", "skin": "operators",
+    "collision_distance": "collisions", "restitution": "collisions",
+    "cfl": "time", "visc_number": "time", "dt": "time", "dt_max": "time", "t_end": "time",
+    "output_interval": "output", "checkpoint_interval": "output", "max_particles": "output",
+    "pressure_probes": "probes", "probe_radius": "probes", "level_gauges": "probes",
+    "probe_interval": "probes",
+}
+SOLVER = [p if p.group else replace(p, group=_GROUP_OF.get(p.name, "pressure"))
+          for p in SOLVER]
 
 
 def table(params) -> dict:
@@ -163,7 +238,7 @@ def validate(params, overrides: dict, defaults: dict | None = None) -> dict:
     for source in (defaults or {}), overrides:
         for key, value in source.items():
             if key not in tab:
-                close = [k for k in tab if k.startswith(key[:3])]
+                close = difflib.get_close_matches(str(key), list(tab), n=3, cutoff=0.6)
                 hint = f" (did you mean {', '.join(close)}?)" if close else ""
                 raise ConfigError(f"unknown parameter {key!r}{hint}; valid: "
                                   f"{', '.join(sorted(tab))}")

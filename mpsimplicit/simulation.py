@@ -1,18 +1,43 @@
-"""The simulation: runs a model to a stop time, writes output, reports progress.
+"""The simulation: runs a model to a stop time, writes output, probes and checkpoints,
+reports progress, and survives interruption.
 
 It never computes physics; the model never writes files.
+
+Files of a run with output path ``DIR/NAME.h5``: ``NAME.h5`` (frames, diagnostics, probes),
+``NAME.xdmf`` (opens in ParaView), ``NAME.checkpoint.h5`` (restart state, written every
+``checkpoint_interval``, at the end and on Ctrl-C/SIGTERM) and ``NAME.log`` (run log).
 """
 from __future__ import annotations
 
-import sys
+import logging
+import signal
+import threading
 import time
 from pathlib import Path
 
 from .model import BlowUpError, Model
+from .parameters import ConfigError
+from .particles import ParticleState
+from .probes import Probes
+from .progress import Progress
 
 
 class ConvergenceWarning(UserWarning):
     """The pressure solve did not reach its tolerance in some steps."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """The run was stopped by Ctrl-C or SIGTERM after a complete step; the output file is
+    closed and a checkpoint written (``checkpoint``: its path, or None without output)."""
+
+    def __init__(self, signame: str, t: float, steps: int, checkpoint):
+        self.signame, self.time, self.steps, self.checkpoint = signame, t, steps, checkpoint
+        where = f"; continue with `mpsimplicit run --restart {checkpoint}`" if checkpoint else ""
+        super().__init__(f"{signame} at step {steps}, t = {t:.6g} s{where}")
+
+
+#: Parameters a restart may change: they set how far and how often, not the physics.
+RESTART_CHANGEABLE = ("t_end", "output_interval", "checkpoint_interval", "probe_interval")
 
 
 class Simulation:
@@ -22,13 +47,15 @@ class Simulation:
     ----------
     model : Model
     t_end, output_interval : float, s
-    path : output HDF5 file, or None for no file
+    path : output HDF5 file, or None for no files
     case : case name stored in the file; config : full configuration stored in the file
-    progress : print a progress line about every ``progress_every`` seconds of wall time
+        (it also gives ``checkpoint_interval``, the probes and ``probe_interval``)
+    progress : True/False, or a mode of :class:`~mpsimplicit.progress.Progress`
+        ("bar", "lines", "verbose", "quiet")
     """
 
     def __init__(self, model: Model, t_end: float, output_interval: float, path=None,
-                 case: str = "custom", config: dict | None = None, progress: bool = False,
+                 case: str = "custom", config: dict | None = None, progress=False,
                  progress_every: float = 5.0):
         self.model = model
         self.t_end = float(t_end)
@@ -38,26 +65,129 @@ class Simulation:
         self.config = dict(config or model.config)
         self.progress = progress
         self.progress_every = progress_every
+        self.checkpoint_interval = float(self.config.get("checkpoint_interval", 0.0))
+        self.probes = Probes.from_config(self.config, model.state.dim)
         self.time = 0.0
         self.steps = 0
-        self.history = []          # StepInfo of every step
+        self.history = []          # StepInfo of every step of this process
         self.unconverged = 0
         self.wall_time = 0.0
+        self.next_output = self.output_interval
+        self.next_probe = 0.0
+        self.next_checkpoint = self.checkpoint_interval or float("inf")
+        self.checkpoints_written = 0
+        self._resume = None
+        self._stop = None
+        self.writer = None
 
+    # -- files -----------------------------------------------------------------------------
+    @property
+    def checkpoint_path(self):
+        return None if self.path is None else self.path.with_suffix(".checkpoint.h5")
+
+    @property
+    def log_path(self):
+        return None if self.path is None else self.path.with_suffix(".log")
+
+    @classmethod
+    def restart(cls, checkpoint, model: Model | None = None, progress=False,
+                **changes) -> "Simulation":
+        """A simulation continuing from ``checkpoint`` (a path). The model is rebuilt from
+        the checkpoint's case and configuration unless given (a custom model must be built
+        the same way as the original). ``changes`` may set :data:`RESTART_CHANGEABLE`."""
+        from . import cases
+        from .io.checkpoint import read_checkpoint
+
+        ck = read_checkpoint(checkpoint)
+        config = dict(ck.config)
+        for k, v in changes.items():
+            if k not in RESTART_CHANGEABLE:
+                raise ConfigError(f"{k} cannot change on restart (it changes the physics of "
+                                  f"the run); changeable: {', '.join(RESTART_CHANGEABLE)}")
+            config[k] = v
+        if changes:
+            config = cases.configure(ck.case, config) if ck.case in cases.CASES else config
+        if model is None:
+            if ck.case not in cases.CASES:
+                raise ConfigError(f"checkpoint of a custom model ({ck.case!r}): pass the "
+                                  f"model to Simulation.restart")
+            model, _ = cases.build(ck.case, **{k: v for k, v in config.items()
+                                                if k not in RESTART_CHANGEABLE})
+        model.restore(ParticleState(**ck.state), ck.model)
+        out = ck.path.parent / ck.output["file"] if ck.output.get("file") else None
+        sim = cls(model, config["t_end"], config["output_interval"], path=out, case=ck.case,
+                  config=config, progress=progress)
+        sim.time, sim.steps = ck.time, ck.steps
+        sim.next_output = ck.schedule["next_output"]
+        sim.next_probe = ck.schedule["next_probe"]
+        sim.next_checkpoint = ck.schedule["next_checkpoint"]
+        if "checkpoint_interval" in changes:
+            sim.next_checkpoint = (ck.time + sim.checkpoint_interval
+                                   if sim.checkpoint_interval > 0 else float("inf"))
+        if "output_interval" in changes:
+            sim.next_output = ck.time + sim.output_interval
+        sim.unconverged = int(ck.counters.get("unconverged", 0))
+        sim._resume = ck
+        return sim
+
+    def write_checkpoint(self):
+        """Write the restart checkpoint now (between steps)."""
+        from . import __version__
+        from .io.checkpoint import write_checkpoint
+
+        if self.path is None:
+            return None
+        if self.writer is not None:
+            self.writer.flush()
+        output = {"file": self.path.name,
+                  "frames": self.writer.frames if self.writer else 0,
+                  "diagnostics": self.writer.diagnostic_rows if self.writer else 0,
+                  "probes": self.writer.probe_samples if self.writer else 0}
+        path = write_checkpoint(
+            self.checkpoint_path, case=self.case, config=self.config, time=self.time,
+            steps=self.steps, output=output, counters={"unconverged": self.unconverged},
+            schedule={"next_output": self.next_output, "next_probe": self.next_probe,
+                      "next_checkpoint": self.next_checkpoint},
+            state=self.model.state, model_state=self.model.checkpoint_state(),
+            package_version=__version__)
+        self.checkpoints_written += 1
+        return path
+
+    # -- the loop --------------------------------------------------------------------------
     def run(self):
-        """Run to ``t_end``; returns self. A blow-up closes the file (readable) and raises."""
+        """Run to ``t_end``; returns self.
+
+        A blow-up writes the bad state as a last frame, closes the file (readable) and raises
+        :class:`BlowUpError`. Ctrl-C or SIGTERM stops after the current step, writes a
+        checkpoint, closes the file and raises :class:`RunInterrupted`.
+        """
         from . import __version__
         from .io import HDF5Writer
 
+        log = self._open_log()
         writer = None
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            writer = HDF5Writer(self.path, self.config, self.case, self.model.state.dim,
-                                __version__)
-            writer.frame(self.steps, self.time, self.model.state)
-        next_out = self.time + self.output_interval
-        t0 = last_report = time.perf_counter()
+            if self._resume is not None:
+                o = self._resume.output
+                writer = HDF5Writer.resume(self.path, o["frames"], o["diagnostics"],
+                                           o["probes"])
+                log.info("restart from %s at step %d, t = %.6g s", self._resume.path,
+                         self.steps, self.time)
+            else:
+                writer = HDF5Writer(self.path, self.config, self.case, self.model.state.dim,
+                                    __version__, probes=self.probes)
+                writer.frame(self.steps, self.time, self.model.state)
+        self.writer = writer
+        if self._resume is None and not self.probes.empty:
+            self._sample_probes()
+        mode = self.progress if isinstance(self.progress, str) else (
+            None if self.progress else "quiet")
+        bar = Progress(self.time, self.t_end, mode, every=self.progress_every)
         status = "finished"
+        t0 = time.perf_counter()
+        handlers = self._catch_signals()
+        frame_stats = []
         try:
             while self.time < self.t_end - 1e-12:
                 dt = self.model.time_step()
@@ -65,35 +195,72 @@ class Simulation:
                 self.time += dt
                 self.steps += 1
                 self.history.append(info)
+                frame_stats.append(info)
                 if not info.solve.converged:
                     self.unconverged += 1
+                    log.warning("step %d, t = %.6g s: CG stopped after %d iterations at "
+                                "residual %.3g (tolerance missed)", self.steps, self.time,
+                                info.solve.iterations, info.solve.residual)
+                if info.n_removed:
+                    log.info("step %d: %d particles left through an outflow", self.steps,
+                             info.n_removed)
                 self.model.check_health(self.steps, self.time)
+                if not self.probes.empty and self.time >= self.next_probe - 1e-12:
+                    self._sample_probes()
                 if writer is not None:
                     writer.log(time=self.time, dt=dt, cg_iterations=info.solve.iterations,
                                cg_residual=info.solve.residual,
                                cg_converged=int(info.solve.converged),
                                n_unknowns=info.n_unknowns, n_surface=info.n_surface,
                                n_particles=self.model.state.n, removed=info.n_removed)
-                    if self.time >= next_out - 1e-12 or self.time >= self.t_end - 1e-12:
+                    if self.time >= self.next_output - 1e-12 or self.time >= self.t_end - 1e-12:
                         writer.frame(self.steps, self.time, self.model.state)
-                        next_out += self.output_interval * max(
-                            1, int((self.time - next_out) // self.output_interval) + 1)
-                now = time.perf_counter()
-                if self.progress and now - last_report > self.progress_every:
-                    last_report = now
-                    self._report(now - t0, info)
+                        self.next_output = _advance(self.next_output, self.output_interval,
+                                                    self.time)
+                        self._log_frame(log, frame_stats, time.perf_counter() - t0)
+                        frame_stats = []
+                    if self.time >= self.next_checkpoint - 1e-12:
+                        self.next_checkpoint = _advance(self.next_checkpoint,
+                                                        self.checkpoint_interval, self.time)
+                        self.write_checkpoint()
+                bar.update(self.time, self.steps, dt, info.solve.iterations,
+                           self.model.state.n)
+                if self._stop is not None:
+                    break
+            bar.close()
+            if self._stop is not None:
+                status = f"interrupted: {self._stop}"
+                ck = self.write_checkpoint()
+                log.warning("%s at step %d, t = %.6g s: checkpoint %s", self._stop,
+                            self.steps, self.time, ck)
+                raise RunInterrupted(self._stop, self.time, self.steps, ck)
+            if writer is not None:
+                self.write_checkpoint()
         except BlowUpError as err:
+            bar.close()
             status = f"blow-up: {err}"
+            log.error("%s", err)
             if writer is not None:
                 writer.frame(self.steps, self.time, self.model.state)
             raise
+        except RunInterrupted:
+            raise
         except BaseException as err:
+            bar.close()
             status = f"interrupted: {type(err).__name__}"
+            log.error("stopped by %s at step %d, t = %.6g s", type(err).__name__, self.steps,
+                      self.time)
             raise
         finally:
+            self._restore_signals(handlers)
             self.wall_time = time.perf_counter() - t0
             if writer is not None:
                 writer.close(status)
+            log.info("%s after %d steps, t = %.6g s, wall %.1f s", status, self.steps,
+                     self.time, self.wall_time)
+            for h in list(log.handlers):
+                h.close()
+                log.removeHandler(h)
         if self.unconverged:
             import warnings
             warnings.warn(f"the pressure solve missed its tolerance in {self.unconverged} of "
@@ -101,10 +268,71 @@ class Simulation:
                           ConvergenceWarning, stacklevel=2)
         return self
 
-    def _report(self, elapsed, info):
-        frac = self.time / self.t_end
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-        print(f"t = {self.time:.4f} / {self.t_end:g} s ({100 * frac:5.1f}%), step "
-              f"{self.steps}, dt = {info.dt:.2e} s, CG {info.solve.iterations} it, "
-              f"{self.model.state.n} particles, elapsed {elapsed:.0f} s, ETA {eta:.0f} s",
-              file=sys.stderr, flush=True)
+    def request_stop(self, reason: str = "stop requested"):
+        """Stop after the current step, as Ctrl-C does (checkpoint written)."""
+        self._stop = reason
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _sample_probes(self):
+        pressure, level = self.probes.sample(self.model.state)
+        if self.writer is not None:
+            self.writer.probe(self.time, pressure, level)
+        self.next_probe = _advance(self.next_probe, self.probes.interval, self.time)
+
+    def _catch_signals(self):
+        """Ctrl-C and SIGTERM set a flag; the loop stops after the step. A second Ctrl-C
+        interrupts at once."""
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def handler(signum, frame):
+            name = signal.Signals(signum).name
+            if self._stop is not None and signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            self._stop = name
+
+        old = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            old[sig] = signal.signal(sig, handler)
+        return old
+
+    @staticmethod
+    def _restore_signals(old):
+        for sig, h in (old or {}).items():
+            signal.signal(sig, h)
+
+    def _open_log(self):
+        log = logging.getLogger(f"mpsimplicit.run.{id(self)}")
+        log.setLevel(logging.INFO)
+        log.propagate = False
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            h = logging.FileHandler(self.log_path, mode="a" if self._resume else "w")
+            h.setFormatter(logging.Formatter("%(asctime)s %(levelname)s %(message)s"))
+            log.addHandler(h)
+            if self._resume is None:
+                log.info("case %s, %d particles, t_end = %g s, output every %g s -> %s",
+                         self.case, self.model.state.n, self.t_end, self.output_interval,
+                         self.path)
+                log.info("config %s", self.config)
+        else:
+            log.addHandler(logging.NullHandler())
+        return log
+
+    def _log_frame(self, log, stats, wall):
+        if not stats:
+            return
+        its = [s.solve.iterations for s in stats]
+        dts = [s.dt for s in stats]
+        log.info("frame %d: t = %.6g s, step %d, %d steps, dt %.3e..%.3e s, CG mean %.1f "
+                 "max %d, residual max %.2e, %d particles, wall %.1f s",
+                 self.writer.frames - 1, self.time, self.steps, len(stats), min(dts),
+                 max(dts), sum(its) / len(its), max(its),
+                 max(s.solve.residual for s in stats), self.model.state.n, wall)
+
+
+def _advance(next_t: float, interval: float, now: float) -> float:
+    """The next event time after ``now`` on the grid ``next_t + k interval``."""
+    if interval <= 0:
+        return now
+    return next_t + interval * max(1, int((now - next_t) // interval) + 1)

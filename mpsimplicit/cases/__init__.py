@@ -1,7 +1,8 @@
 """Runnable, self-documenting cases, registered by name.
 
 Each case module provides ``PARAMETERS`` (its geometry), ``DEFAULTS`` (its changes to the
-solver defaults), ``build(config) -> Model`` and ``compare(results) -> dict``; the first
+solver defaults), ``build(config) -> Model``, ``estimate_particles(config) -> int`` and
+``compare(results) -> dict``; the first
 docstring line says what it is and how long it runs.
 """
 from __future__ import annotations
@@ -27,9 +28,18 @@ def configure(name: str, overrides: dict | None = None) -> dict:
 
 
 def build(name: str, **overrides):
-    """Build the model of case ``name``; returns ``(model, config)``."""
+    """Build the model of case ``name``; returns ``(model, config)``.
+
+    Refuses (``ConfigError``) when the case would hold more than ``max_particles``
+    particles, before allocating anything."""
     config = configure(name, overrides)
-    return get_case(name).build(config), config
+    case = get_case(name)
+    n = case.estimate_particles(config)
+    if n > config["max_particles"]:
+        raise ConfigError(f"l0 = {config['l0']:g} m gives about {n:,} particles, more than "
+                          f"max_particles = {config['max_particles']:,}: use a larger l0, or "
+                          f"raise max_particles if you mean it")
+    return case.build(config), config
 
 
 def summary(name: str) -> str:

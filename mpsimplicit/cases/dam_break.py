@@ -54,6 +54,15 @@ def build(config: dict) -> Model:
     return Model(state, boundary, solver_part(config), velocity_scale=np.sqrt(2 * g * Hc))
 
 
+def estimate_particles(config: dict) -> int:
+    """Particle count of ``build(config)`` (fluid + wall layers), without building it."""
+    l0 = config["l0"]
+    t = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    W, Ht = config["tank_width"], config["tank_height"]
+    walls = (W + 2 * t) * (Ht + t) - W * Ht
+    return int((config["column_width"] * config["column_height"] + walls) / l0**2)
+
+
 def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:
     """Largest x of a fluid particle with at least ``min_neighbors`` fluid neighbours within
     ``2 l0`` (lone spray does not count) [m]."""

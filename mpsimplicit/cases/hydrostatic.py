@@ -43,11 +43,23 @@ def build(config: dict) -> Model:
     return Model(state, boundary, solver_part(cfg), velocity_scale=np.sqrt(2 * g * H))
 
 
-def compare(results, t_from: float = 0.5) -> dict:
+def estimate_particles(config: dict) -> int:
+    """Particle count of ``build(config)`` (fluid + wall layers), without building it."""
+    d, l0 = config["dim"], config["l0"]
+    t = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    lateral = [config["tank_width"]] + ([config["tank_depth"]] if d == 3 else [])
+    fluid = np.prod(lateral) * config["water_depth"]
+    box = np.prod([s + 2 * t for s in lateral]) * (config["tank_height"] + t)
+    return int((fluid + box - np.prod(lateral) * config["tank_height"]) / l0**d)
+
+
+def compare(results, t_from: float | None = None) -> dict:
     """Time-averaged pressure of the floor wall particles (away from the side walls) against
     ``rho g H``, and the RRMSE of the fluid pressure against ``rho g (H - y)``, over the
-    frames with ``t >= t_from``."""
+    frames with ``t >= t_from`` (default: 0.5 s, or the second half of a shorter run)."""
     cfg = results.config
+    if t_from is None:
+        t_from = min(0.5, 0.5 * float(results.times[-1]))
     H, l0, rho = cfg["water_depth"], cfg["l0"], cfg["rho"]
     g = float(np.linalg.norm(cfg["body_force"]))
     ref = rho * g * H

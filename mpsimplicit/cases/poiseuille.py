@@ -36,6 +36,13 @@ def build(config: dict) -> Model:
     return Model(state, boundary, solver_part(config), velocity_scale=u_max or None)
 
 
+def estimate_particles(config: dict) -> int:
+    """Particle count of ``build(config)`` (fluid + wall layers), without building it."""
+    l0 = config["l0"]
+    t = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    return int(config["length"] * (config["gap"] + 2 * t) / l0**2)
+
+
 def analytic(y, t, F, nu, L, terms: int = 200):
     """Morris, Fox & Zhu (1997) series solution ``u(y, t)``; plates at ``y = 0, L``."""
     y = np.asarray(y, dtype=float)

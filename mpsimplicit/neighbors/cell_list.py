@@ -15,6 +15,8 @@ import itertools
 
 import numpy as np
 
+from ..parameters import ConfigError
+
 from . import _jit
 
 
@@ -46,7 +48,7 @@ class NeighborList:
         self.period_lo = np.zeros(d) if period_lo is None else np.asarray(period_lo, float)
         for k in range(d):
             if self.period[k] > 0 and self.period[k] < 3 * self.cutoff:
-                raise ValueError(f"periodic length {self.period[k]:g} m on axis {k} must be at "
+                raise ConfigError(f"periodic length {self.period[k]:g} m on axis {k} must be at "
                                  f"least 3 x (re_max + skin) = {3 * self.cutoff:g} m")
         self.offsets = np.array(list(itertools.product((-1, 0, 1), repeat=d)), dtype=np.int64)
         self.indptr = None

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..parameters import ConfigError
+
 from .state import DUMMY, FLUID, WALL, ParticleState
 
 
@@ -54,7 +56,7 @@ def fluid_block(size, l0: float, origin=None) -> ParticleState:
     origin = np.zeros(d) if origin is None else np.asarray(origin, dtype=float)
     counts = [count_cells(s, l0) for s in size]
     if min(counts) < 1:
-        raise ValueError(f"fluid block {tuple(size)} m holds no particle at l0 = {l0} m")
+        raise ConfigError(f"fluid block {tuple(size)} m holds no particle at l0 = {l0} m")
     x = lattice(counts, l0, origin)
     n = x.shape[0]
     return ParticleState(x, np.zeros_like(x), np.zeros(n), np.full(n, FLUID), np.arange(n))

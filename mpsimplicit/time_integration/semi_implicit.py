@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
+from ..errors import BlowUpError
 from ..particles import DUMMY
 from ..physics import collision, viscosity
 from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
@@ -118,8 +119,15 @@ def pressure_system(model, n_star, n_old, surface, dt):
 
 def solve_pressure(model, system, b):
     s = model.state
-    p, result = model.solver.solve(system.A, b, x0=s.p[system.rows],
-                                   hierarchy_matrix=system.hierarchy_matrix)
+    if not np.all(np.isfinite(b)):
+        raise BlowUpError(f"the PPE source is not finite in {int((~np.isfinite(b)).sum())} "
+                          f"rows: the particle state has broken down")
+    try:
+        p, result = model.solver.solve(system.A, b, x0=s.p[system.rows],
+                                       hierarchy_matrix=system.hierarchy_matrix)
+    except (RuntimeError, ArithmeticError, ValueError) as err:
+        raise BlowUpError(f"the pressure solve failed ({err}); the particle distribution has "
+                          f"broken down (a smaller time step or cfl may help)") from err
     model.timers["amg_setup"] = model.timers.get("amg_setup", 0.0) + result.setup_time
     model.timers["cg_solve"] = model.timers.get("cg_solve", 0.0) + result.solve_time
     s.p[:] = 0.0

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..parameters import ConfigError
+
 from . import _jit
 
 
@@ -50,7 +52,7 @@ def get_weight(name: str) -> WeightFunction:
     try:
         return WEIGHTS[name]
     except KeyError:
-        raise ValueError(f"unknown weight function {name!r}; choose one of "
+        raise ConfigError(f"unknown weight function {name!r}; choose one of "
                          f"{', '.join(sorted(WEIGHTS))}") from None
 
 
@@ -80,7 +82,7 @@ def ideal_lattice(dim: int, extent: int) -> np.ndarray:
 def lattice_constants(weight: WeightFunction, re: float, l0: float, dim: int) -> LatticeConstants:
     """``n0``, ``lambda`` and the neighbour count for radius ``re`` [m] at spacing ``l0`` [m]."""
     if re <= l0:
-        raise ValueError(f"effective radius re = {re / l0:g} l0 must exceed l0 (use > 1, e.g. 2.1)")
+        raise ConfigError(f"effective radius re = {re / l0:g} l0 must exceed l0 (use > 1, e.g. 2.1)")
     pts = ideal_lattice(dim, int(np.ceil(re / l0)) + 1) * l0
     r = np.linalg.norm(pts, axis=1)
     w = weight(r, re)

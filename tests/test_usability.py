@@ -1,0 +1,369 @@
+"""Case files, probes, XDMF, progress, plots, checkpoint/restart and crash safety (#6)."""
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+import mpsimplicit
+from mpsimplicit import casefile, cases
+from mpsimplicit.cli import main
+from mpsimplicit.io import read
+from mpsimplicit.parameters import ConfigError
+from mpsimplicit.progress import Progress
+from mpsimplicit.simulation import RunInterrupted, Simulation
+
+
+# -- case files ------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", sorted(cases.CASES))
+def test_template_round_trip(name):
+    """`mpsimplicit init CASE` parses back to exactly the case's defaults."""
+    case, overrides = casefile.loads(casefile.template(name))
+    assert case == name
+    assert cases.configure(name, overrides) == cases.configure(name, {})
+
+
+@pytest.mark.parametrize("text,match", [
+    ('l0 = 0.01', "missing `case"),
+    ('case = "dam-break"\nl0 = "small"', r"l0 = 'small': expected a number"),
+    ('case = "dam-break"\nl0 = -0.01', r"l0 = -0.01 is out of range: need 0 < l0"),
+    ('case = "dam-break"\n[time]\ncfl = 2.0', r"cfl = 2.0 is out of range"),
+    ('case = "dam-break"\n[weather]\nrain = 1', r"unknown section \[weather\]"),
+    ('case = "dam-break"\n[geometry]\ncolumn_widht = 0.1', "unknown parameter 'column_widht'"
+     ".*did you mean column_width"),
+    ('case = "dam-break"\nsource = 3', "source = 3: expected a string"),
+    ('case = "dam-break"\nsource = "magic"', "source = 'magic' is not valid: use one of"),
+    ('case = "hydrostatic"\ndim = 2.5', "dim = 2.5: expected a integer|dim = 2.5: expected an"),
+    ('case = "dam-break"\nl0 = 0.01\n[geometry]\nl0 = 0.02', "l0 is set twice"),
+    ('case = "dam-break"\nl0 = ', "not valid TOML"),
+    ('case = "tsunami"', "unknown case 'tsunami'"),
+    ('case = "dam-break"\nbody_force = [0, "down"]', "body_force"),
+    ('case = "dam-break"\npressure_probes = [[0.1, "a"]]', "pressure_probes"),
+])
+def test_case_file_errors_name_the_key(text, match):
+    with pytest.raises(ConfigError, match=match):
+        casefile.loads(text)
+
+
+def test_case_file_and_set_override(tmp_path, capsys):
+    f = tmp_path / "case.toml"
+    f.write_text('case = "dam-break"\n[geometry]\nl0 = 0.0146\n[time]\nt_end = 0.5\n')
+    assert main(["check", str(f), "--set", "t_end=0.25"]) == 0
+    out = capsys.readouterr().out
+    assert "dam-break: valid" in out and "t_end = 0.25 s" in out and "l0 = 0.0146 m" in out
+
+
+def test_particle_count_guard():
+    with pytest.raises(ConfigError, match="more than max_particles"):
+        cases.build("dam-break", l0=1e-5)
+
+
+def test_probe_points_need_case_dimension(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text('case = "dam-break"\nl0 = 0.0146\npressure_probes = [[0.1, 0.2, 0.3]]\n')
+    assert main(["check", str(f)]) == 2
+
+
+hypothesis = pytest.importorskip("hypothesis")
+st = hypothesis.strategies
+
+_KEYS = ["l0", "t_end", "cfl", "source", "pressure", "weight", "body_force", "dim",
+         "column_width", "water_depth", "tank_height", "pressure_probes", "level_gauges",
+         "re_density", "beta", "cg_maxiter", "bogus", "case", "dt", "probe_radius", ""]
+_VALUES = st.one_of(
+    st.sampled_from([0.02, 0.05, -1.0, 0.0, 1e-12, 1e30, 2, 3, 7, "x", "implicit",
+                     "koshizuka", "1e-3", True, [0.0, -9.81], [], [[0.1, 0.1]], [1, 2, 3],
+                     {"a": 1}, float("nan")]),
+    st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
+    st.text(max_size=8), st.lists(st.floats(-1, 1), max_size=4))
+_SECTIONS = st.sampled_from(["", "geometry", "time", "probes", "pressure", "nonsense"])
+
+
+def _toml_literal(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, float):
+        return "nan" if v != v else ("inf" if v == float("inf") else
+                                     "-inf" if v == float("-inf") else repr(v))
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k} = {_toml_literal(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_literal(x) for x in v) + "]"
+    return str(v)
+
+
+TRIED = {"inputs": 0, "config_errors": 0, "valid": 0}
+
+
+@hypothesis.settings(max_examples=250, deadline=None,
+                     suppress_health_check=list(hypothesis.HealthCheck))
+@hypothesis.given(case=st.sampled_from(["dam-break", "hydrostatic", "poiseuille", "nope"]),
+                  entries=st.lists(st.tuples(_SECTIONS, st.sampled_from(_KEYS), _VALUES),
+                                   max_size=5),
+                  garbage=st.one_of(st.just(""), st.text(max_size=20)),
+                  sets=st.lists(st.tuples(st.sampled_from(_KEYS), st.text(max_size=10)),
+                                max_size=2))
+def test_malformed_input_never_escapes(tmp_path_factory, case, entries, garbage, sets):
+    """No traceback ever escapes `mpsimplicit check`: every failure is exit status 2 with
+    one `mpsimplicit: error:` line naming what is wrong."""
+    lines = [f'case = "{case}"']
+    by_section = {}
+    for sec, key, value in entries:
+        by_section.setdefault(sec, []).append(f"{key} = {_toml_literal(value)}")
+    lines += by_section.pop("", [])
+    for sec, items in by_section.items():
+        lines += [f"[{sec}]"] + items
+    lines.append(garbage)
+    path = tmp_path_factory.mktemp("h") / "case.toml"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    argv = ["check", str(path)]
+    for k, v in sets:
+        argv += ["--set", f"{k}={v}"]
+    argv += ["--set", "max_particles=20000"]      # keep accidental valid builds small
+    err = io.StringIO()
+    old = sys.stderr
+    sys.stderr = err
+    try:
+        code = main(argv)
+    except SystemExit as e:       # argparse-level usage errors
+        code = e.code
+    finally:
+        sys.stderr = old
+    TRIED["inputs"] += 1
+    assert code in (0, 2)
+    if code == 2:
+        TRIED["config_errors"] += 1
+        msg = [ln for ln in err.getvalue().splitlines() if ln.strip()]
+        assert len(msg) == 1 and msg[0].startswith("mpsimplicit: error:")
+        assert "Traceback" not in err.getvalue()
+    else:
+        TRIED["valid"] += 1
+
+
+def test_report_property_inputs():
+    """How many inputs the property test tried (printed with `pytest -s`)."""
+    print(f"\nproperty test inputs: {TRIED}")
+    assert TRIED["inputs"] == 0 or TRIED["config_errors"] > 0
+
+
+# -- probes ----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_probes_hydrostatic_within_3_percent(tmp_path):
+    """Probes at three depths of the still tank (l0 = 0.02 m) against rho g (H - z),
+    averaged over 0.1 <= t <= 0.4 s; gauges against H."""
+    H, z = 0.3, np.array([0.06, 0.12, 0.18])
+    res = mpsimplicit.run("hydrostatic", out=tmp_path, l0=0.02, t_end=0.4,
+                          output_interval=0.1, pressure_probes=[[0.3, zz] for zz in z],
+                          level_gauges=[0.15, 0.3, 0.45], probe_interval=0.005)
+    pr = res.probes
+    assert pr["pressure"].shape == (pr["time"].size, 3)
+    sel = pr["time"] >= 0.1
+    p = pr["pressure"][sel].mean(axis=0)
+    ref = 1000.0 * 9.81 * (H - z)
+    err = np.abs(p - ref) / ref
+    print(f"\nprobe relative errors at z = {z.tolist()}: {np.round(err, 4).tolist()}")
+    assert np.all(err < 0.03), err
+    level = pr["level"][sel].mean(axis=0)
+    assert np.all(np.abs(level - H) < 0.5 * 0.02), level
+    # CSV export from the command line
+    assert main(["probes", str(tmp_path / "hydrostatic.h5"), "--csv", str(tmp_path / "csv")]) == 0
+    csv = np.loadtxt(tmp_path / "csv" / "pressure_probes.csv", delimiter=",", skiprows=2)
+    assert csv.shape == (pr["time"].size, 4)
+    assert np.allclose(csv[:, 1:], pr["pressure"], rtol=1e-8)
+    assert (tmp_path / "csv" / "level_gauges.csv").exists()
+
+
+def test_probe_kernel_average_on_linear_field():
+    from mpsimplicit.particles import ParticleState, fluid_block
+    from mpsimplicit.probes import Probes
+
+    s = fluid_block([0.2, 0.2], 0.01)
+    s.p[:] = 100.0 + 50.0 * s.x[:, 0] - 20.0 * s.x[:, 1]
+    pr = Probes([[0.1, 0.1], [0.105, 0.095]], [[0.1]], 0.025, 0.01, 2)
+    p, level = pr.sample(s)
+    assert np.allclose(p, 100.0 + 50.0 * pr.pressure_points[:, 0]
+                       - 20.0 * pr.pressure_points[:, 1], atol=1e-9)
+    assert level[0] == pytest.approx(0.2)
+    dry = Probes([[5.0, 5.0]], [[3.0]], 0.02, 0.01, 2)
+    assert np.isnan(dry.sample(s)[0][0]) and np.isnan(dry.sample(s)[1][0])
+    assert isinstance(s, ParticleState)
+
+
+# -- ParaView ---------------------------------------------------------------------------------
+def test_xdmf_valid_and_points_at_datasets(tmp_path):
+    res = mpsimplicit.run("dam-break", out=tmp_path, l0=0.146 / 8, t_end=0.03,
+                          output_interval=0.01)
+    xdmf = tmp_path / "dam-break.xdmf"
+    root = ET.parse(xdmf).getroot()              # valid XML
+    grids = root.findall("./Domain/Grid/Grid")
+    assert len(grids) == len(res)
+    times = [float(g.find("Time").attrib["Value"]) for g in grids]
+    assert np.allclose(times, res.times)
+    with h5py.File(tmp_path / "dam-break.h5", "r") as f:
+        for g in grids:
+            n = int(g.find("Topology").attrib["NumberOfElements"])
+            names = {a.attrib["Name"] for a in g.findall("Attribute")}
+            assert {"velocity", "pressure", "kind", "id"} <= names
+            for item in g.iter("DataItem"):
+                fname, path = item.text.strip().split(":")
+                assert (tmp_path / fname).exists()
+                shape = tuple(int(v) for v in item.attrib["Dimensions"].split())
+                assert f[path].shape == shape and shape[0] == n
+
+
+# -- progress and log ---------------------------------------------------------------------------
+def test_progress_modes():
+    out = io.StringIO()
+    bar = Progress(0.0, 1.0, "bar", stream=out)
+    bar.update(0.5, 10, 1e-3, 12, 100, force=True)
+    bar.close()
+    text = out.getvalue()
+    assert text.startswith("\r[") and "50.0%" in text and "steps/s" in text and "ETA" in text
+    out = io.StringIO()
+    Progress(0.0, 1.0, "verbose", stream=out).update(0.1, 3, 1e-3, 9, 100)
+    assert "step 3" in out.getvalue() and "CG 9 it" in out.getvalue()
+    out = io.StringIO()
+    Progress(0.0, 1.0, "quiet", stream=out).update(0.1, 3, 1e-3, 9, 100, force=True)
+    assert out.getvalue() == ""
+
+
+def test_run_log_written(tmp_path):
+    mpsimplicit.run("hydrostatic", out=tmp_path, l0=0.03, t_end=0.02, output_interval=0.01)
+    log = (tmp_path / "hydrostatic.log").read_text()
+    assert "case hydrostatic" in log and "frame 1:" in log and "CG mean" in log
+    assert "finished after" in log
+
+
+# -- plots ------------------------------------------------------------------------------------
+def test_plot_and_animate(tmp_path):
+    mpsimplicit.run("dam-break", out=tmp_path, l0=0.146 / 8, t_end=0.02, output_interval=0.01)
+    h5 = str(tmp_path / "dam-break.h5")
+    png = tmp_path / "p.png"
+    assert main(["plot", h5, "--time", "0.01", "--field", "speed", "--out", str(png)]) == 0
+    assert png.stat().st_size > 1000 and png.read_bytes()[:4] == b"\x89PNG"
+    gif = tmp_path / "a.gif"
+    assert main(["animate", h5, "--out", str(gif)]) == 0
+    assert gif.read_bytes()[:3] == b"GIF"
+    assert main(["plot", h5, "--field", "vorticity"]) == 2
+
+
+# -- checkpoint / restart ----------------------------------------------------------------------
+def test_restart_is_bitwise_identical(tmp_path):
+    """Run 0.2 s straight, and 0.1 s + restart to 0.2 s: identical x, u, p, and the same
+    output file contents."""
+    kw = dict(l0=0.146 / 12, output_interval=0.02)
+    m, c = cases.build("dam-break", t_end=0.2, **kw)
+    a = Simulation(m, 0.2, 0.02, path=tmp_path / "A" / "d.h5", case="dam-break",
+                   config=c).run()
+    m, c = cases.build("dam-break", t_end=0.1, **kw)
+    Simulation(m, 0.1, 0.02, path=tmp_path / "B" / "d.h5", case="dam-break", config=c).run()
+    b = Simulation.restart(tmp_path / "B" / "d.checkpoint.h5", t_end=0.2).run()
+    assert a.steps == b.steps > 100
+    ra, rb = read(tmp_path / "A" / "d.h5"), read(tmp_path / "B" / "d.h5")
+    assert np.array_equal(ra.times, rb.times) and rb.status == "finished"
+    fa, fb = ra[-1], rb[-1]
+    for k in ("x", "u", "p", "id", "kind"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    for k in ra.diagnostics:
+        assert np.array_equal(ra.diagnostics[k], rb.diagnostics[k]), k
+
+
+def test_restart_rejects_physics_change(tmp_path):
+    mpsimplicit.run("hydrostatic", out=tmp_path, l0=0.03, t_end=0.01, output_interval=0.01)
+    with pytest.raises(ConfigError, match="l0 cannot change on restart"):
+        Simulation.restart(tmp_path / "hydrostatic.checkpoint.h5", l0=0.02)
+    assert main(["run", "--restart", str(tmp_path / "nothing.h5")]) == 2
+
+
+def test_request_stop_writes_checkpoint(tmp_path):
+    m, c = cases.build("hydrostatic", l0=0.03, t_end=1.0)
+    sim = Simulation(m, 1.0, 0.01, path=tmp_path / "h.h5", case="hydrostatic", config=c)
+    orig = m.step
+
+    def step(dt):
+        if sim.steps == 14:
+            sim.request_stop("test")
+        return orig(dt)
+
+    m.step = step
+    with pytest.raises(RunInterrupted):
+        sim.run()
+    assert read(tmp_path / "h.h5").status == "interrupted: test"
+    assert (tmp_path / "h.checkpoint.h5").exists()
+    again = Simulation.restart(tmp_path / "h.checkpoint.h5", t_end=0.03).run()
+    assert again.steps == 30 and read(tmp_path / "h.h5").status == "finished"
+
+
+def _start(out, extra=()):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "mpsimplicit", "run", "hydrostatic", "--out", str(out),
+         "--quiet", "--set", "l0=0.03", "--set", "t_end=100", "--set", "output_interval=0.01",
+         "--set", "checkpoint_interval=0.05", *extra],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+
+
+def _wait_for_frames(path, frames, proc, timeout=120):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        assert proc.poll() is None, proc.stderr.read()
+        if path.exists():
+            try:
+                if len(read(path)) >= frames and path.with_suffix(".checkpoint.h5").exists():
+                    return
+            except (OSError, KeyError, ValueError):
+                pass
+        time.sleep(0.2)
+    raise AssertionError("the run did not produce output in time")
+
+
+@pytest.mark.slow
+def test_sigkill_leaves_readable_file_and_restart_completes(tmp_path):
+    h5 = tmp_path / "hydrostatic.h5"
+    proc = _start(tmp_path)
+    _wait_for_frames(h5, 12, proc)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    res = read(h5)                       # opens after SIGKILL
+    assert res.status == "running" and len(res) >= 12
+    last = res[-1]                       # the last complete frame is intact
+    n = last.x.shape[0]
+    assert last.u.shape == (n, 2) and last.p.shape == (n,) and last.kind.shape == (n,)
+    assert np.all(np.isfinite(last.x)) and np.all(np.isfinite(last.p))
+    assert last.time == pytest.approx(res.times[-1])
+    assert np.all(np.diff(res.times) > 0)
+    from mpsimplicit.io.checkpoint import read_checkpoint
+
+    ck = read_checkpoint(tmp_path / "hydrostatic.checkpoint.h5")
+    p = subprocess.run([sys.executable, "-m", "mpsimplicit", "run", "--restart",
+                        str(ck.path), "--quiet", "--set", f"t_end={ck.time + 0.05}"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    res = read(h5)
+    assert res.status == "finished" and res.times[-1] >= ck.time + 0.05 - 1e-9
+    assert np.all(np.diff(res.times) > 0)
+
+
+@pytest.mark.slow
+def test_sigterm_closes_cleanly_with_checkpoint(tmp_path):
+    h5 = tmp_path / "hydrostatic.h5"
+    proc = _start(tmp_path)
+    _wait_for_frames(h5, 3, proc)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "SIGTERM" in err and "--restart" in err
+    assert "Traceback" not in err
+    res = read(h5)
+    assert res.status == "interrupted: SIGTERM"
+    with h5py.File(h5.with_suffix(".checkpoint.h5"), "r") as f:
+        assert f.attrs["steps"] >= res[-1].step
+    assert Path(str(h5.with_suffix(".xdmf"))).exists()
