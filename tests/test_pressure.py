@@ -84,3 +84,25 @@ def test_atol_stopping_rule():
     x, res = AMGCG(rtol=1e-14, atol=1e-3 * nb).solve(system.A, b)
     assert res.converged
     assert np.linalg.norm(b - system.A @ x) <= 1e-3 * nb
+
+
+def test_solve_reproducible_and_leaves_global_rng_alone():
+    """pyamg draws random start vectors for its spectral-radius estimates; the solver seeds
+    them, so the same system gives the same bits every time, and NumPy's global generator is
+    left where the caller had it."""
+    from mpsimplicit import cases
+    from mpsimplicit.time_integration import semi_implicit as si
+
+    m, _ = cases.build("hydrostatic", l0=0.03)
+    m.update_neighbors()
+    n = si.number_density(m)
+    surf = si.free_surface(m, n)
+    system, _ = si.pressure_system(m, n, n, surf, 1e-3)
+    b = np.random.default_rng(1).random(system.rows.size)
+    np.random.seed(5)
+    before = np.random.get_state()[1].copy()
+    p1, _ = m.solver.solve(system.A, b)
+    assert np.array_equal(np.random.get_state()[1], before)
+    np.random.rand(7)                       # whatever the caller does in between
+    p2, _ = m.solver.solve(system.A, b)
+    assert np.array_equal(p1, p2)

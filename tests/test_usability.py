@@ -351,6 +351,17 @@ def test_sigkill_leaves_readable_file_and_restart_completes(tmp_path):
     res = read(h5)
     assert res.status == "finished" and res.times[-1] >= ck.time + 0.05 - 1e-9
     assert np.all(np.diff(res.times) > 0)
+    # the same run uninterrupted, in another process: the restarted end state is identical
+    ref = tmp_path / "straight"
+    p = subprocess.run([sys.executable, "-m", "mpsimplicit", "run", "hydrostatic", "--out",
+                        str(ref), "--quiet", "--set", "l0=0.03", "--set",
+                        f"t_end={ck.time + 0.05}", "--set", "output_interval=0.01"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    a, b = read(ref / "hydrostatic.h5")[-1], res[-1]
+    assert a.step == b.step
+    for k in ("x", "u", "p"):
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
 
 
 @pytest.mark.slow

@@ -39,6 +39,7 @@ class AMGCG:
     """PCG with a pyamg smoothed-aggregation V-cycle (symmetric Gauss-Seidel smoothing)."""
 
     policies = ("rebuild",)
+    SEED = 20260101
 
     def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
                  policy: str = "rebuild"):
@@ -54,8 +55,18 @@ class AMGCG:
             return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
         t0 = time.perf_counter()
         H = A if hierarchy_matrix is None else hierarchy_matrix
-        ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian", max_coarse=500,
-                                              coarse_solver="splu", improve_candidates=None)
+        # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
+        # generator; a fixed seed makes every solve reproducible (runs repeat bit for bit in
+        # any process, so a restart equals the uninterrupted run), and the caller's generator
+        # state is put back untouched
+        rng_state = np.random.get_state()
+        np.random.seed(self.SEED)
+        try:
+            ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian", max_coarse=500,
+                                                  coarse_solver="splu",
+                                                  improve_candidates=None)
+        finally:
+            np.random.set_state(rng_state)
         M = ml.aspreconditioner(cycle="V")
         t1 = time.perf_counter()
         it = [0]
