@@ -95,6 +95,7 @@ class Model:
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"])
+        self.wall_velocity = cfg["wall_velocity"]
         self.collision_distance = cfg["collision_distance"] * l0
         self.restitution = cfg["restitution"]
         self.boundary = boundary

@@ -136,6 +136,10 @@ SOLVER = [
     P("body_force", "vector", [0.0, -9.81], "m/s^2",
       "body force per unit mass (gravity, a driving force, or gravity tilted for a slope); "
       "one component per dimension"),
+    P("wall_velocity", "str", "no_slip", "-",
+      "wall velocity in the viscous term: no_slip (Morris et al. 1997 mirror, zero at the "
+      "wall surface) or zero (wall particles at rest, original MPS)",
+      choices=("no_slip", "zero")),
     P("weight", "str", "koshizuka", "-", "weight function", choices=WEIGHT_NAMES),
     P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
       low_open=True),
@@ -211,7 +215,7 @@ GROUPS = {
 }
 _GROUP_OF = {
     "l0": "geometry",
-    "rho": "fluid", "nu": "fluid", "body_force": "fluid",
+    "rho": "fluid", "nu": "fluid", "body_force": "fluid", "wall_velocity": "fluid",
     "weight": "operators", "re_density": "operators", "re_gradient": "operators",
     "re_laplacian": "operators", "skin": "operators",
     "collision_distance": "collisions", "restitution": "collisions",

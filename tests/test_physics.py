@@ -46,17 +46,16 @@ def test_dam_break_front(tmp_path):
 
 def test_periodic_channel_runs_and_wraps(tmp_path):
     """Body-force driven flow between plates, periodic in x: particles cross the seam,
-    the profile is symmetric, and the error against Morris et al. (1997) is guarded.
+    the profile is symmetric, and the error against Morris et al. (1997) is small.
 
-    Measured: RRMSE 0.142 at t = 0.1 s (L/l0 = 20). The wall particles hold u = 0 at
-    y = -l0/2, which slows the flow; the validation target of 0.02 needs a wall-velocity
-    treatment (validation issue)."""
+    Measured: RRMSE 0.0099 at t = 0.1 s (L/l0 = 20) with the no-slip wall velocity of
+    Morris et al.; 0.142 with wall particles at rest (wall_velocity = "zero")."""
     from mpsimplicit.cases import poiseuille
 
     res = mpsimplicit.run("poiseuille", out=tmp_path, t_end=0.1, output_interval=0.05)
     m = poiseuille.compare(res)
     print(m)
-    assert m["final_rrmse"] < 0.16
+    assert m["final_rrmse"] < 0.02
     fr = res[-1]
     f = fr.kind == FLUID
     L = res.config["gap"]
@@ -65,3 +64,32 @@ def test_periodic_channel_runs_and_wraps(tmp_path):
     lower, upper = u[y < 0.5 * L].mean(), u[y > 0.5 * L].mean()
     assert abs(lower - upper) < 0.02 * max(lower, upper)
     assert u.max() > 0
+
+
+def test_no_slip_wall_velocity_extends_linear_shear():
+    """Morris et al. (1997) wall velocity: a linear shear u = G y above a wall at y = 0 is
+    extended exactly through the wall layers, so its Laplacian vanishes at every fluid
+    particle (to round-off); with wall particles at rest it does not."""
+    import numpy as np
+
+    from mpsimplicit import cases
+    from mpsimplicit.physics import viscosity
+
+    model, _ = cases.build("poiseuille", l0=1e-3 / 20)
+    s = model.state
+    fluid = model.fluid_rows
+    G = 3.0
+    s.u[:] = 0.0
+    s.u[fluid, 0] = G * s.x[fluid, 1]
+    model.update_neighbors()
+    near = fluid[s.x[fluid, 1] < 0.5e-3]        # the lower half sees only the lower wall
+    out = np.zeros_like(s.u)
+    viscosity.acceleration(model.geometry(), s.u, 1.0, model.weight, model.c_laplacian,
+                           near, out, kind=s.kind, walls=model.walls,
+                           wall_velocity="no_slip", d_min=0.5 * model.l0)
+    scale = G / model.l0
+    assert np.abs(out[near]).max() < 1e-9 * scale
+    out0 = np.zeros_like(s.u)
+    viscosity.acceleration(model.geometry(), s.u, 1.0, model.weight, model.c_laplacian,
+                           near, out0, wall_velocity="zero")
+    assert np.abs(out0[near]).max() > 0.1 * scale

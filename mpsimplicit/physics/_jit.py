@@ -3,6 +3,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import disp, dist2
+from ..weights._jit import weight
 
 
 @njit(cache=True, parallel=True)
@@ -65,3 +66,55 @@ def bounce(rows, x, u, point, normal, lo, hi, depth, restitution):
             if un < 0.0:
                 for k in range(d):
                     u[i, k] -= (1.0 + restitution) * un * normal[p, k]
+
+
+@njit(cache=True)
+def _wall_plane(x, j, point, normal):
+    """The plane particle ``j`` lies behind, nearest first; -1 if none. Returns (k, depth)."""
+    best, depth = -1, 0.0
+    d = x.shape[1]
+    for k in range(point.shape[0]):
+        s = 0.0
+        for a in range(d):
+            s += (x[j, a] - point[k, a]) * normal[k, a]
+        if s < 0.0 and (best < 0 or -s < depth):
+            best, depth = k, -s
+    return best, depth
+
+
+@njit(cache=True, parallel=True)
+def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, coef, point,
+                    normal, d_min, out):
+    """``coef sum_j (u_j - u_i) w_ij`` with the wall velocity of Morris, Fox & Zhu (1997):
+    a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for fluid
+    particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i`` (fixed
+    wall), the linear extension through zero at the wall surface. ``d_i >= d_min``."""
+    m = u.shape[1]
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        for c in range(m):
+            out[i, c] = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            w = weight(np.sqrt(r2), re, wkind)
+            k = -1
+            if kind[j] != 0:
+                k, dj = _wall_plane(x, j, point, normal)
+            if k < 0:
+                for c in range(m):
+                    out[i, c] += (u[j, c] - u[i, c]) * w
+            else:
+                di = 0.0
+                for a in range(m):
+                    di += (x[i, a] - point[k, a]) * normal[k, a]
+                if di < d_min:
+                    di = d_min
+                f = -(1.0 + dj / di) * w
+                for c in range(m):
+                    out[i, c] += f * u[i, c]
+        for c in range(m):
+            out[i, c] *= coef

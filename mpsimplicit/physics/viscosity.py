@@ -1,15 +1,36 @@
 """Laminar viscosity: ``a = nu <lap u>`` with the Koshizuka Laplacian (Koshizuka & Oka 1996).
 
-Wall and dummy particles carry the wall velocity (zero for fixed walls), which gives the
-no-slip condition.
+The wall velocity seen by the Laplacian is a named choice (``wall_velocity``):
+
+- ``"no_slip"`` (default): Morris, Fox & Zhu (1997), J. Comput. Phys. 136:214-226. For each
+  fluid particle, a wall or dummy particle at depth ``d_j`` behind its wall plane carries
+  ``-(d_j / d_i) u_i``, ``d_i`` the fluid particle's distance to that plane (at least
+  ``l0/2``): the velocity extends linearly through zero at the wall surface, so the no-slip
+  condition holds at the wall and not half a spacing behind it.
+- ``"zero"``: wall and dummy particles at rest (the original MPS): no slip effectively at the
+  first wall layer, ``l0/2`` behind the wall surface.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from .. import operators as ops
+from . import _jit
+
+WALL_VELOCITY = ("no_slip", "zero")
 
 
-def acceleration(geom, u, nu: float, weight, c_lap, rows, out):
-    """Write ``nu <lap u>`` into ``out`` for ``rows``."""
-    ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out)
+def acceleration(geom, u, nu: float, weight, c_lap, rows, out, kind=None, walls=None,
+                 wall_velocity: str = "zero", d_min: float = 0.0):
+    """Write ``nu <lap u>`` into ``out`` for ``rows``. ``walls`` (``PlaneWalls``) and
+    ``kind`` are needed for ``wall_velocity = "no_slip"``."""
+    if wall_velocity == "no_slip" and walls is not None and walls.point.shape[0]:
+        n, d = geom.x.shape
+        _jit.viscous_no_slip(np.asarray(rows, dtype=np.int64), geom.x, u, kind, geom.indptr,
+                             geom.indices, geom.period, c_lap.re, weight.code,
+                             2.0 * d / (c_lap.lam * c_lap.n0), walls.point, walls.normal,
+                             float(d_min), out)
+    else:
+        ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out)
     out[rows] *= nu
     return out

@@ -82,7 +82,9 @@ def explicit_acceleration(model, fluid):
     acc = np.zeros_like(model.state.u)
     if model.nu > 0:
         viscosity.acceleration(model.geometry(), model.state.u, model.nu, model.weight,
-                               model.c_laplacian, fluid, acc)
+                               model.c_laplacian, fluid, acc, kind=model.state.kind,
+                               walls=model.walls, wall_velocity=model.wall_velocity,
+                               d_min=0.5 * model.l0)
     acc[fluid] += model.body_force
     return acc
 

@@ -1,0 +1,50 @@
+"""The validation suite's quick subset, run as users run it (``python -m validation``)."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.mark.slow
+def test_quick_validation_suite(tmp_path):
+    out = tmp_path / "v"
+    p = subprocess.run([sys.executable, "-m", "validation", "--quick", "--out", str(out)],
+                       cwd=ROOT, capture_output=True, text=True)
+    print(p.stdout[-4000:])
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    report = json.loads((out / "metrics.json").read_text())
+    checks = report["checks"]
+    cases = {c["case"] for c in checks}
+    assert cases == {"poiseuille", "hydrostatic", "dam-break", "flume"}
+    asserted = [c for c in checks if c["asserted"]]
+    assert len(asserted) >= 10 and all(c["passed"] for c in asserted)
+    assert all(np.isfinite(c["value"]) for c in checks)
+    for png in ("poiseuille/poiseuille_profiles_implicit.png",
+                "hydrostatic/hydrostatic_profile.png", "dam-break/dam_break_front_height.png",
+                "flume/flume_profile.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    assert "| case | variant |" in p.stdout
+
+
+def test_runner_rejects_unknown_case(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "validation", "nope", "--out", str(tmp_path)],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert p.returncode == 2 and "unknown case" in p.stderr
+
+
+def test_chanson_reference():
+    """Ritter's dry-bed solution: 4/9 D at the dam without slope, D behind the negative wave,
+    dry past the front; the slope term raises the depth."""
+    from mpsimplicit.cases.flume import chanson
+
+    D, t = 0.25, 0.5
+    c = np.sqrt(9.81 * D)
+    assert chanson(0.0, t, D, 0.0) == pytest.approx(4 * D / 9)
+    assert chanson(-1.01 * c * t, t, D, 0.0) == pytest.approx(D)
+    assert chanson(2.01 * c * t, t, D, 0.0) == 0.0
+    assert chanson(0.5, t, D, 0.01) > chanson(0.5, t, D, 0.0)

@@ -1,0 +1,9 @@
+"""Validation suite: each case runs the solver, compares with its analytic or measured
+reference, writes plots and returns checks (metric, value, threshold, pass/fail).
+
+Run ``python -m validation [--quick] [NAMES...] --out DIR`` from the repository root; the
+full suite's table and plots are in ``docs/validation.md``.
+"""
+from . import dam_break, flume, hydrostatic, poiseuille
+
+CASES = {m.NAME: m for m in (poiseuille, hydrostatic, dam_break, flume)}

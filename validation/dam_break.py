@@ -1,0 +1,99 @@
+"""Dam break, column height = 2 x width (Martin & Moyce 1952; Koshizuka et al. 1995).
+
+Column 0.146 x 0.292 m in a 0.584 m tank (the Koshizuka geometry, ``a = 0.146 m``), at
+three resolutions. Surge front ``Z = z/a`` against ``T = t sqrt(2 g/a)`` (the front is the
+furthest fluid particle with at least 3 fluid neighbours within 2 l0), for T <= 3, against
+Martin & Moyce and the Koshizuka experiment; residual column height ``H = eta/(2a)`` at the
+back wall against ``tau = t sqrt(g/a)`` for tau <= 3 (Martin & Moyce). Metric: RRMSE at the
+reference points (simulation interpolated in time), and the largest relative error. No time
+shift.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from mpsimplicit.cases.dam_break import front_series, load_reference
+from mpsimplicit.probes import Probes
+
+from .common import Check, max_error, pyplot, rrmse, run_case
+
+NAME = "dam-break"
+A, G = 0.146, 9.81
+T_MAX, TAU_MAX = 3.0, 3.0
+
+
+def height_series(res):
+    l0 = res.config["l0"]
+    gauge = Probes([], [[l0]], 2 * l0, l0, 2)
+    tau, h = [], []
+    for fr in res:
+        tau.append(fr.time * np.sqrt(G / A))
+        h.append(gauge.levels(fr)[0] / (2 * A))
+    return np.array(tau), np.array(h)
+
+
+def run(out, quick=False, variants=("implicit",)):
+    resolutions = (15,) if quick else (20, 30, 40)
+    t_end = TAU_MAX * np.sqrt(A / G) + 0.01          # 0.376 s, covers T <= 3 too
+    mm_front = load_reference("martin_moyce_1952_n2_2_front.csv")
+    mm_height = load_reference("martin_moyce_1952_n2_2_height.csv")
+    exp_front = load_reference("koshizuka_1995_experiment_front.csv")
+    checks, curves = [], {}
+    for variant in variants:
+        for n in resolutions:
+            res, wall, steps = run_case(NAME, out / f"{variant}_L{n}", variant, l0=A / n,
+                                        t_end=t_end, output_interval=0.005)
+            T, Z = front_series(res)
+            tau, Hh = height_series(res)
+            curves[(variant, n)] = (T, Z, tau, Hh)
+            finest = n == resolutions[-1]
+            lab = f"L/l0 = {n}"
+            for key, ref, thr in (("front_rrmse_martin_moyce", mm_front, 0.10),
+                                  ("front_rrmse_koshizuka", exp_front, None)):
+                sel = ref[:, 0] <= min(T_MAX, T.max())
+                sim = np.interp(ref[sel, 0], T, Z)
+                t_ = thr if finest else None
+                if quick:
+                    t_ = 0.15 if thr else None    # quick guard at L/15
+                checks.append(Check(NAME, variant, lab, key, rrmse(sim, ref[sel, 1]), t_,
+                                    t_ is not None and variant == "implicit"))
+                checks.append(Check(NAME, variant, lab, key.replace("rrmse", "max_rel_error"),
+                                    float(np.max(np.abs(sim - ref[sel, 1]) / ref[sel, 1])),
+                                    None, False))
+            sel = mm_height[:, 0] <= min(TAU_MAX, tau.max())
+            sim = np.interp(mm_height[sel, 0], tau, Hh)
+            t_ = (0.08 if quick else 0.05) if finest else None
+            checks.append(Check(NAME, variant, lab, "height_rrmse_martin_moyce",
+                                rrmse(sim, mm_height[sel, 1]), t_,
+                                t_ is not None and variant == "implicit"))
+            checks.append(Check(NAME, variant, lab, "height_max_error_martin_moyce",
+                                max_error(sim, mm_height[sel, 1], 1.0), None, False))
+    _plot(out, curves, mm_front, exp_front, mm_height)
+    return checks
+
+
+def _plot(out, curves, mm_front, exp_front, mm_height):
+    plt = pyplot()
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(mm_front[:, 0], mm_front[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
+    a1.plot(exp_front[:, 0], exp_front[:, 1], "k^", ms=4, mfc="none",
+            label="Koshizuka et al. 1995")
+    a2.plot(mm_height[:, 0], mm_height[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
+    for (variant, n), (T, Z, tau, Hh) in curves.items():
+        ls = "-" if variant == "implicit" else "--"
+        a1.plot(T, Z, ls, label=f"{variant}, L/l0 = {n}")
+        a2.plot(tau, Hh, ls, label=f"{variant}, L/l0 = {n}")
+    a1.set_xlim(0, 3.2)
+    a1.set_ylim(1, 4.2)
+    a1.set_xlabel("T = t sqrt(2g/a)")
+    a1.set_ylabel("Z = z/a")
+    a2.set_xlim(0, 3.2)
+    a2.set_xlabel("tau = t sqrt(g/a)")
+    a2.set_ylabel("H = eta / 2a")
+    a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
+    a1.set_title("surge front")
+    a2.set_title("residual column height")
+    fig.tight_layout()
+    fig.savefig(out / "dam_break_front_height.png", dpi=110)
+    plt.close(fig)
