@@ -96,6 +96,9 @@ class Model:
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"])
         self.wall_velocity = cfg["wall_velocity"]
+        self.shifting = cfg["shifting"]
+        self.shifting_coefficient = cfg["shifting_coefficient"]
+        self.shifting_surface = cfg["shifting_surface"]
         self.collision_distance = cfg["collision_distance"] * l0
         self.restitution = cfg["restitution"]
         self.boundary = boundary

@@ -93,3 +93,36 @@ def test_no_slip_wall_velocity_extends_linear_shear():
     viscosity.acceleration(model.geometry(), s.u, 1.0, model.weight, model.c_laplacian,
                            near, out0, wall_velocity="zero")
     assert np.abs(out0[near]).max() > 0.1 * scale
+
+
+def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
+    """Fickian shifting: on a lattice, a particle pushed 0.2 l0 off its site is moved back
+    towards it (and its lattice neighbours barely move); surface-region particles stay."""
+    import numpy as np
+
+    from mpsimplicit import operators as ops
+    from mpsimplicit.neighbors import NeighborList
+    from mpsimplicit.particles import fluid_block
+    from mpsimplicit.physics import shifting
+    from mpsimplicit.weights import get_weight, lattice_constants
+
+    l0 = 0.01
+    s = fluid_block([0.2, 0.2], l0)
+    w = get_weight("koshizuka")
+    c = lattice_constants(w, 2.1 * l0, l0, 2)
+    centre = int(np.argmin(np.linalg.norm(s.x - 0.105, axis=1)))
+    site = s.x[centre].copy()
+    s.x[centre, 0] += 0.2 * l0
+    nl = NeighborList(c.re, 0.0, np.zeros(2))
+    nl.build(s.x)
+    g = ops.Geometry.of(s.x, nl)
+    n = ops.number_density(g, w, c.re)
+    rows = np.arange(s.n, dtype=np.int64)
+    dr = np.zeros_like(s.x)
+    shifting.displacement(g, w, c, rows, n, 0.01, 0.98, l0, dr)
+    moved = dr[centre]
+    assert moved[0] < 0 and abs(moved[1]) < 1e-12          # back towards its site
+    assert np.linalg.norm(s.x[centre] + moved - site) < 0.2 * l0
+    edge = n < 0.98 * c.n0                                  # the block's outer layers
+    assert edge.any() and np.all(dr[edge] == 0.0)
+    assert np.abs(dr).max() <= 0.1 * l0 + 1e-15

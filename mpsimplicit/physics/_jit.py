@@ -118,3 +118,34 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, coef, 
                     out[i, c] += f * u[i, c]
         for c in range(m):
             out[i, c] *= coef
+
+
+@njit(cache=True, parallel=True)
+def shift_displacement(rows, x, indptr, indices, period, re, wkind, coef, fixed, max_shift,
+                       out):
+    """Particle shifting ``dr_i = -coef sum_j r_ij w_ij / r_ij^2`` (``coef = A l0^2 d/n0``:
+    ``-A l0^2`` times the concentration gradient), capped at ``max_shift``; rows with
+    ``fixed[r]`` (the free-surface region) are not shifted."""
+    d = x.shape[1]
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        for k in range(d):
+            out[i, k] = 0.0
+        if fixed[r]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2 or r2 == 0.0:
+                continue
+            f = weight(np.sqrt(r2), re, wkind) / r2
+            for k in range(d):
+                out[i, k] -= coef * f * disp(x, i, j, k, period)
+        s2 = 0.0
+        for k in range(d):
+            s2 += out[i, k] * out[i, k]
+        if s2 > max_shift * max_shift:
+            f = max_shift / np.sqrt(s2)
+            for k in range(d):
+                out[i, k] *= f

@@ -17,7 +17,7 @@ from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
 from ..particles import DUMMY
-from ..physics import collision, viscosity
+from ..physics import collision, shifting, viscosity
 from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
 from ..pressure.implicit.solver import SolveResult
 from ..pressure.weakly_compressible import tait
@@ -69,6 +69,10 @@ def step(model, dt: float) -> StepInfo:
         correct(model, dt, fluid, u_star)
     with phase(model, "boundaries"):
         collide(model, dt, fluid)
+    if model.shifting != "none":
+        with phase(model, "shifting"):
+            shift(model, fluid)
+    with phase(model, "boundaries"):
         removed = boundaries(model)
     return StepInfo(dt, result, n_unknowns, int(surface.sum()), removed)
 
@@ -164,6 +168,17 @@ def collide(model, dt, fluid):
         collision.apply(s, fluid, model.neighbors, model.collision_distance,
                         model.restitution, dt)
     model.walls.bounce(s, fluid, model.restitution)
+
+
+def shift(model, fluid):
+    """Particle shifting (``physics/shifting.py``), then the wall bounce again."""
+    model.update_neighbors()
+    n = number_density(model)
+    dr = np.zeros_like(model.state.x)
+    shifting.displacement(model.geometry(), model.weight, model.c_density, fluid, n,
+                          model.shifting_coefficient, model.shifting_surface, model.l0, dr)
+    model.state.x[fluid] += dr[fluid]
+    model.walls.bounce(model.state, fluid, model.restitution)
 
 
 def boundaries(model) -> int:
