@@ -24,6 +24,8 @@ import difflib
 import tomllib
 from pathlib import Path
 
+import numpy as np
+
 from .parameters import GROUPS, SOLVER, ConfigError, table
 
 
@@ -89,8 +91,10 @@ def _toml_value(v) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, bool):
         return "true" if v else "false"
+    if isinstance(v, (int, np.integer)) and not isinstance(v, float):
+        return str(int(v))
     if isinstance(v, float):
-        return repr(v)
+        return repr(float(v))
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(c) for c in v) + "]"
     return str(v)

@@ -39,7 +39,11 @@ def main(argv=None) -> int:
                    help="comma-separated pressure models (default: both; implicit with "
                    "--quick)")
     p.add_argument("--docs", help="write a Markdown report here, plots beside it")
+    p.add_argument("--from-metrics", action="store_true",
+                   help="do not run: rebuild the table (and --docs) from OUT/metrics.json")
     args = p.parse_args(argv)
+    if args.from_metrics:
+        return _rebuild(Path(args.out), args.docs)
     names = args.names or list(CASES)
     unknown = [n for n in names if n not in CASES]
     if unknown:
@@ -71,6 +75,19 @@ def main(argv=None) -> int:
     return 1 if failed else 0
 
 
+def _rebuild(out: Path, docs) -> int:
+    from .common import Check
+
+    report = json.loads((out / "metrics.json").read_text())
+    fields = ("case", "variant", "run", "metric", "value", "threshold", "asserted")
+    checks = [Check(**{k: c[k] for k in fields}) for c in report["checks"]]
+    table = _table(checks)
+    print("\n".join(table))
+    if docs:
+        _docs(Path(docs), out, table, report)
+    return 1 if report["failed"] else 0
+
+
 def _docs(path: Path, out: Path, table, report):
     figs = path.parent / path.stem
     figs.mkdir(parents=True, exist_ok=True)
@@ -86,7 +103,11 @@ def _docs(path: Path, out: Path, table, report):
              f"Machine: {report['machine']}. Wall time per case (s): "
              + ", ".join(f"{k} {v:.0f}" for k, v in report["wall_s"].items()) + ".", "",
              f"{len(report['checks'])} checks, {report['failed']} asserted checks failed.", ""]
-    lines += table
+    head, body = table[:2], table[2:]
+    summary = [r for r in body if "| <= " in r]
+    lines += ["## Thresholded checks", ""] + head + summary
+    lines += ["", "## Findings and limits", "", "See the end of this page.", "",
+              "## Every metric", ""] + table
     lines += ["", "Case definitions and what limits each metric: the docstrings of "
               "`validation/*.py` and the findings below.", ""]
     for png in pngs:
@@ -94,6 +115,8 @@ def _docs(path: Path, out: Path, table, report):
     findings = path.with_name(path.stem + "-findings.md")
     if findings.exists():
         lines += [findings.read_text()]
+    lines += ["", f"_Table generated from `metrics.json`; edit `{findings.name}` for the "
+              "findings text._"]
     path.write_text("\n".join(lines) + "\n")
 
 

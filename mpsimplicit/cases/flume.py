@@ -27,7 +27,7 @@ PARAMETERS = [
     P("slope", "float", 0.0093, "-", "bed slope S0 (tan of the bed angle)", 0.0, 0.5),
     P("wall_height", "float", 0.4, "m", "height of the back wall", 0.0, low_open=True),
 ]
-DEFAULTS = {"l0": 0.025, "t_end": 3.13 * np.sqrt(0.25 / 9.81), "output_interval": 0.05,
+DEFAULTS = {"l0": 0.025, "t_end": float(3.13 * np.sqrt(0.25 / 9.81)), "output_interval": 0.05,
             "dt_max": 5.0e-3}
 T_PROFILE = 3.13        # dimensionless time t sqrt(g/D) of the profile comparison
 
