@@ -208,15 +208,15 @@ def test_xdmf_valid_and_points_at_datasets(tmp_path):
     assert len(grids) == len(res)
     times = [float(g.find("Time").attrib["Value"]) for g in grids]
     assert np.allclose(times, res.times)
-    with h5py.File(tmp_path / "dam-break.h5", "r") as f:
-        for g in grids:
-            n = int(g.find("Topology").attrib["NumberOfElements"])
-            names = {a.attrib["Name"] for a in g.findall("Attribute")}
-            assert {"velocity", "pressure", "kind", "id"} <= names
-            for item in g.iter("DataItem"):
-                fname, path = item.text.strip().split(":")
-                assert (tmp_path / fname).exists()
-                shape = tuple(int(v) for v in item.attrib["Dimensions"].split())
+    for g in grids:
+        n = int(g.find("Topology").attrib["NumberOfElements"])
+        names = {a.attrib["Name"] for a in g.findall("Attribute")}
+        assert {"velocity", "pressure", "kind", "id"} <= names
+        for item in g.iter("DataItem"):
+            fname, path = item.text.strip().split(":")
+            assert (tmp_path / fname).exists()
+            shape = tuple(int(v) for v in item.attrib["Dimensions"].split())
+            with h5py.File(tmp_path / fname, "r") as f:
                 assert f[path].shape == shape and shape[0] == n
 
 

@@ -1,14 +1,17 @@
 """HDF5 output: one file per run holding every output step (layout in docs/output-format.md).
 
-The file is flushed after every frame and a frame is marked ``complete`` only once its data
-is on disk, so a run that is killed (even with SIGKILL) leaves a file that opens and holds
-every frame up to the last flush; the reader skips a frame that was being written. An XDMF
+Frames live in ``<name>.frames/`` (one file each) and the main file links them; every file
+is written under a temporary name and renamed when complete, so a run that is killed (even
+with SIGKILL) leaves a main file that opens and holds every frame written before. An XDMF
 file beside it (``<name>.xdmf``) lets ParaView open the time series.
 """
 from __future__ import annotations
 
 import json
+import os
+import shutil
 from dataclasses import dataclass
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -31,176 +34,179 @@ DIAGNOSTICS = {  # name: (dtype, unit, meaning)
 
 
 class HDF5Writer:
-    """Writes frames, per-step diagnostics and probe samples to ``path``.
+    """Writes frames, per-step diagnostics and probe samples of a run.
+
+    Crash safety by construction: every frame is its own small HDF5 file in
+    ``NAME.frames/``, written under a temporary name and renamed when complete; the main file
+    ``NAME.h5`` (attributes, diagnostics, probes, and one external link per frame) is
+    rewritten the same way after each frame. A rename is atomic, so whenever the process
+    dies (SIGKILL included) ``NAME.h5`` is a complete file listing complete frames.
+    Readers see one file: HDF5 follows the links (``h5py`` does it transparently).
 
     ``probes`` (a :class:`mpsimplicit.probes.Probes`, optional) fixes the probe layout.
-    :meth:`resume` reopens a file to continue a restarted run.
+    :meth:`resume` reopens a run to continue it from a checkpoint.
     """
 
     def __init__(self, path, config: dict, case: str, dim: int, version: str, probes=None):
-        from pathlib import Path
-
         self.path = Path(path)
         self.dim = dim
-        self._xdmf_frames = []
-        self.f = h5py.File(path, "w")
-        a = self.f.attrs
-        a["format"] = FORMAT
-        a["format_version"] = FORMAT_VERSION
-        a["package_version"] = version
-        a["case"] = case
-        a["dimension"] = dim
-        a["config"] = json.dumps(config, sort_keys=True)
-        a["status"] = "running"
-        kinds = self.f.create_group("kinds")
-        for code, name in KIND_NAMES.items():
-            kinds.attrs[name] = code
-        self.f.create_group("steps")
-        diag = self.f.create_group("diagnostics")
-        for name, (dtype, unit, meaning) in DIAGNOSTICS.items():
-            ds = diag.create_dataset(name, shape=(0,), maxshape=(None,), dtype=dtype,
-                                     chunks=(4096,))
-            ds.attrs["unit"] = unit
-            ds.attrs["meaning"] = meaning
-        pg = self.f.create_group("probes")
-        pp = np.zeros((0, dim)) if probes is None else probes.pressure_points
-        gp = np.zeros((0, dim - 1)) if probes is None else probes.gauge_points
-        pg.attrs["pressure_points"] = pp
-        pg.attrs["gauge_points"] = gp
-        pg.attrs["radius"] = 0.0 if probes is None else probes.radius
-        for name, width, unit, meaning in (
-                ("time", None, "s", "sample time"),
-                ("pressure", len(pp), "Pa", "kernel-averaged pressure at each probe point"),
-                ("level", len(gp), "m", "water level (surface elevation) at each gauge")):
-            if width == 0:       # no such probes: an empty, fixed dataset
-                ds = pg.create_dataset(name, shape=(0, 0), dtype="f8")
-            else:
-                shape, maxshape, chunks = (((0,), (None,), (1024,)) if width is None else
-                                           ((0, width), (None, width), (1024, width)))
-                ds = pg.create_dataset(name, shape=shape, maxshape=maxshape, dtype="f8",
-                                       chunks=chunks)
-            ds.attrs["unit"] = unit
-            ds.attrs["meaning"] = meaning
-        self._buffer = {k: [] for k in DIAGNOSTICS}
-        self._probe_buffer = []
-        self.frames = 0
-        self.f.flush()
+        self.attrs = {"format": FORMAT, "format_version": FORMAT_VERSION,
+                      "package_version": version, "case": case, "dimension": dim,
+                      "config": json.dumps(config, sort_keys=True), "status": "running"}
+        self.pressure_points = (np.zeros((0, dim)) if probes is None
+                                else np.asarray(probes.pressure_points, float))
+        self.gauge_points = (np.zeros((0, dim - 1)) if probes is None
+                             else np.asarray(probes.gauge_points, float))
+        self.probe_radius = 0.0 if probes is None else float(probes.radius)
+        self.diag = {k: [] for k in DIAGNOSTICS}
+        self.samples = []            # (time, pressure (P,), level (G,))
+        self._frames = []            # xdmf entries of the complete frames
+        self.frames_dir = self.path.with_name(self.path.stem + ".frames")
+        if self.frames_dir.exists():
+            shutil.rmtree(self.frames_dir)
+        self.frames_dir.mkdir(parents=True)
+        self._open = True
+        self._write_main()
+
+    @property
+    def frames(self) -> int:
+        return len(self._frames)
 
     @classmethod
     def resume(cls, path, frames: int, diagnostics: int, probe_samples: int):
-        """Reopen ``path`` to continue a run from a checkpoint that saw ``frames`` frames,
-        ``diagnostics`` diagnostic rows and ``probe_samples`` probe samples: anything written
-        after the checkpoint is dropped, so the continued file equals an uninterrupted one."""
-        from pathlib import Path
-
+        """Reopen the run written to ``path`` to continue from a checkpoint that saw
+        ``frames`` frames, ``diagnostics`` diagnostic rows and ``probe_samples`` probe
+        samples: anything written after the checkpoint is dropped, so the continued output
+        equals an uninterrupted run's."""
         self = cls.__new__(cls)
         self.path = Path(path)
-        self.f = h5py.File(path, "r+")
-        if self.f.attrs.get("format") != FORMAT:
-            raise ValueError(f"{path} is not an mpsimplicit output file")
-        self.dim = int(self.f.attrs["dimension"])
-        steps = self.f["steps"]
-        names = sorted(steps)
+        with h5py.File(path, "r", locking=False) as f:
+            if f.attrs.get("format") != FORMAT:
+                raise ValueError(f"{path} is not an mpsimplicit output file")
+            self.attrs = {k: (v.item() if isinstance(v, np.generic) else v)
+                          for k, v in f.attrs.items()}
+            self.dim = int(self.attrs["dimension"])
+            self.diag = {k: f["diagnostics"][k][:diagnostics].tolist() for k in DIAGNOSTICS}
+            pg = f["probes"]
+            self.pressure_points = pg.attrs["pressure_points"][()]
+            self.gauge_points = pg.attrs["gauge_points"][()]
+            self.probe_radius = float(pg.attrs["radius"])
+            t = pg["time"][:probe_samples]
+            pr = pg["pressure"][()]
+            lv = pg["level"][()]
+            self.samples = [(t[k], pr[k] if pr.size else np.zeros(0),
+                             lv[k] if lv.size else np.zeros(0)) for k in range(t.size)]
+            names = sorted(f["steps"])
         if len(names) < frames:
             raise ValueError(f"{path} holds {len(names)} frames but the checkpoint expects "
                              f"{frames}: it is not the output of the checkpointed run")
-        for name in names[frames:]:
-            del steps[name]
-        for ds in self.f["diagnostics"].values():
-            ds.resize((diagnostics,))
-        for ds in self.f["probes"].values():
-            if ds.maxshape[0] is None:
-                ds.resize((probe_samples,) + ds.shape[1:])
-        self.f.attrs["status"] = "running"
-        self._buffer = {k: [] for k in DIAGNOSTICS}
-        self._probe_buffer = []
-        self.frames = frames
-        self._xdmf_frames = [_xdmf_entry(steps[n]) for n in sorted(steps)]
-        self.f.flush()
+        self.frames_dir = self.path.with_name(self.path.stem + ".frames")
+        for extra in sorted(self.frames_dir.glob("*.h5"))[frames:]:
+            extra.unlink()
+        self._frames = []
+        for name in names[:frames]:
+            with h5py.File(self.frames_dir / f"{name}.h5", "r") as g:
+                self._frames.append(_xdmf_entry(g, name, self.frames_dir.name))
+        self.attrs["status"] = "running"
+        self._open = True
+        self._write_main()
         return self
 
     @property
     def diagnostic_rows(self) -> int:
-        """Diagnostic rows logged so far (written or buffered)."""
-        return self.f["diagnostics"]["time"].shape[0] + len(self._buffer["time"])
+        """Diagnostic rows logged so far."""
+        return len(self.diag["time"])
 
     @property
     def probe_samples(self) -> int:
-        return self.f["probes"]["time"].shape[0] + len(self._probe_buffer)
+        return len(self.samples)
 
     def log(self, **values):
-        """Buffer one row of per-step diagnostics (written at the next frame or flush)."""
+        """Record one row of per-step diagnostics (on disk at the next frame or flush)."""
         for k in DIAGNOSTICS:
-            self._buffer[k].append(values[k])
+            self.diag[k].append(values[k])
 
     def probe(self, t: float, pressure: np.ndarray, level: np.ndarray):
-        """Buffer one probe sample (written at the next frame or flush)."""
-        self._probe_buffer.append((t, pressure, level))
-
-    def _flush_log(self):
-        diag = self.f["diagnostics"]
-        n = len(self._buffer["time"])
-        if n:
-            for k, vals in self._buffer.items():
-                ds = diag[k]
-                ds.resize((ds.shape[0] + n,))
-                ds[-n:] = np.asarray(vals, dtype=ds.dtype)
-                vals.clear()
-        n = len(self._probe_buffer)
-        if n:
-            pg = self.f["probes"]
-            for j, name in enumerate(("time", "pressure", "level")):
-                ds = pg[name]
-                if ds.ndim == 2 and ds.shape[1] == 0:
-                    continue
-                ds.resize((ds.shape[0] + n,) + ds.shape[1:])
-                ds[-n:] = np.array([row[j] for row in self._probe_buffer],
-                                   dtype=float).reshape((n,) + ds.shape[1:])
-            self._probe_buffer.clear()
+        """Record one probe sample (on disk at the next frame or flush)."""
+        self.samples.append((t, np.asarray(pressure, float), np.asarray(level, float)))
 
     def flush(self):
-        """Write the buffered rows and flush the file."""
-        self._flush_log()
-        self.f.flush()
+        """Put everything recorded so far on disk."""
+        self._write_main()
 
     def frame(self, step: int, t: float, state, extra: dict | None = None):
-        """Write one output step, flush the file, mark the frame complete, update the XDMF."""
-        g = self.f["steps"].create_group(f"{self.frames:06d}")
-        g.attrs["time"] = t
-        g.attrs["step"] = step
-        g.create_dataset("x", data=state.x).attrs["unit"] = "m"
-        g.create_dataset("u", data=state.u).attrs["unit"] = "m/s"
-        g.create_dataset("p", data=state.p).attrs["unit"] = "Pa"
-        g.create_dataset("kind", data=state.kind)
-        g.create_dataset("id", data=state.id)
-        for name, arr in (extra or {}).items():
-            g.create_dataset(name, data=arr)
-        self.frames += 1
-        self._flush_log()
-        self.f.flush()
-        g.attrs["complete"] = 1        # only now: a reader skips a half-written frame
-        self.f.flush()
-        self._xdmf_frames.append(_xdmf_entry(g))
-        self._write_xdmf()
-
-    def _write_xdmf(self):
+        """Write one output frame (its own file, renamed into place when complete), then
+        the main file and the XDMF."""
+        name = f"{len(self._frames):06d}"
+        final = self.frames_dir / f"{name}.h5"
+        tmp = final.with_name(final.name + ".tmp")
+        with h5py.File(tmp, "w") as g:
+            g.attrs["time"] = t
+            g.attrs["step"] = step
+            g.create_dataset("x", data=state.x).attrs["unit"] = "m"
+            g.create_dataset("u", data=state.u).attrs["unit"] = "m/s"
+            g.create_dataset("p", data=state.p).attrs["unit"] = "Pa"
+            g.create_dataset("kind", data=state.kind)
+            g.create_dataset("id", data=state.id)
+            for key, arr in (extra or {}).items():
+                g.create_dataset(key, data=arr)
+            g.attrs["complete"] = 1
+            entry = _xdmf_entry(g, name, self.frames_dir.name)
+        os.replace(tmp, final)
+        self._frames.append(entry)
+        self._write_main()
         from .xdmf import write_xdmf
 
-        write_xdmf(self.path.with_suffix(".xdmf"), self.path.name, self._xdmf_frames,
-                   self.dim)
+        write_xdmf(self.path.with_suffix(".xdmf"), self.path.name, self._frames, self.dim)
+
+    def _write_main(self):
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with h5py.File(tmp, "w") as f:
+            for k, v in self.attrs.items():
+                f.attrs[k] = v
+            kinds = f.create_group("kinds")
+            for code, kname in KIND_NAMES.items():
+                kinds.attrs[kname] = code
+            steps = f.create_group("steps")
+            for fr in self._frames:
+                steps[fr["name"]] = h5py.ExternalLink(fr["file"], "/")
+            diag = f.create_group("diagnostics")
+            for key, (dtype, unit, meaning) in DIAGNOSTICS.items():
+                ds = diag.create_dataset(key, data=np.asarray(self.diag[key], dtype=dtype))
+                ds.attrs["unit"] = unit
+                ds.attrs["meaning"] = meaning
+            pg = f.create_group("probes")
+            pg.attrs["pressure_points"] = self.pressure_points
+            pg.attrs["gauge_points"] = self.gauge_points
+            pg.attrs["radius"] = self.probe_radius
+            n = len(self.samples)
+            P, G = len(self.pressure_points), len(self.gauge_points)
+            for key, width, col, unit, meaning in (
+                    ("pressure", P, 1, "Pa", "kernel-averaged pressure at each probe point"),
+                    ("level", G, 2, "m", "water level (surface elevation) at each gauge")):
+                data = (np.array([row[col] for row in self.samples], float).reshape(n, width)
+                        if width else np.zeros((0, 0)))
+                ds = pg.create_dataset(key, data=data)
+                ds.attrs["unit"] = unit
+                ds.attrs["meaning"] = meaning
+            ds = pg.create_dataset("time", data=np.array([row[0] for row in self.samples],
+                                                         float))
+            ds.attrs["unit"] = "s"
+            ds.attrs["meaning"] = "sample time"
+        os.replace(tmp, self.path)
 
     def close(self, status: str = "finished"):
-        if self.f.id.valid:
-            self._flush_log()
-            self.f.attrs["status"] = status
-            self.f.close()
+        if self._open:
+            self.attrs["status"] = status
+            self._write_main()
+            self._open = False
 
 
-def _xdmf_entry(g) -> dict:
-    """What the XDMF file needs to know about a frame group."""
+def _xdmf_entry(g, name: str, folder: str) -> dict:
+    """What the main file and the XDMF need to know about a frame file."""
     fields = {k: (g[k].shape, g[k].dtype) for k in g if k != "x"}
-    return {"path": g.name, "time": float(g.attrs["time"]), "n": int(g["x"].shape[0]),
-            "fields": fields}
+    return {"name": name, "file": f"{folder}/{name}.h5", "path": "/",
+            "time": float(g.attrs["time"]), "n": int(g["x"].shape[0]), "fields": fields}
 
 
 @dataclass

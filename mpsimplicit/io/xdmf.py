@@ -39,12 +39,14 @@ def write_xdmf(path, h5name: str, frames: list, dim: int):
              '<Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
     geometry = "XY" if dim == 2 else "XYZ"
     for fr in frames:
-        n, g = fr["n"], fr["path"]
-        lines += [f'<Grid Name={quoteattr(g.rsplit("/", 1)[-1])} GridType="Uniform">',
+        n = fr["n"]
+        src, g = fr.get("file", h5name), fr["path"].rstrip("/")
+        lines += [f'<Grid Name={quoteattr(fr.get("name", g.rsplit("/", 1)[-1]))} '
+                  f'GridType="Uniform">',
                   f'<Time Value="{fr["time"]!r}"/>',
                   f'<Topology TopologyType="Polyvertex" NumberOfElements="{n}"/>',
                   f'<Geometry GeometryType="{geometry}">',
-                  _item(h5name, f"{g}/x", (n, dim), "f8"), "</Geometry>"]
+                  _item(src, f"{g}/x", (n, dim), "f8"), "</Geometry>"]
         for name, (shape, dtype) in fr["fields"].items():
             if not shape or shape[0] != n:
                 continue
@@ -53,7 +55,7 @@ def write_xdmf(path, h5name: str, frames: list, dim: int):
                 continue
             lines += [f'<Attribute Name={quoteattr(_NAMES.get(name, name))} '
                       f'AttributeType="{kind}" Center="Node">',
-                      _item(h5name, f"{g}/{name}", shape, dtype), "</Attribute>"]
+                      _item(src, f"{g}/{name}", shape, dtype), "</Attribute>"]
         lines.append("</Grid>")
     lines += ["</Grid>", "</Domain>", "</Xdmf>"]
     tmp = f"{path}.tmp"
