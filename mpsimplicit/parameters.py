@@ -50,7 +50,9 @@ class Parameter:
         try:
             v = self._convert(value, strict)
         except (TypeError, ValueError, OverflowError):
-            raise ConfigError(f"{self.name} = {value!r}: expected a {self.TYPE_WORDS[self.type]}"
+            word = self.TYPE_WORDS[self.type]
+            article = "an" if word[0] in "aeiou" else "a"
+            raise ConfigError(f"{self.name} = {value!r}: expected {article} {word}"
                               f" ({self.allowed()}) [{self.unit}]") from None
         self.check(v)
         return v
