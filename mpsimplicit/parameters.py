@@ -145,7 +145,7 @@ SOLVER = [
     P("weight", "str", "koshizuka", "-", "weight function", choices=WEIGHT_NAMES),
     P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
       low_open=True),
-    P("re_gradient", "float", 2.1, "l0", "radius of the pressure gradient", 1.0, low_open=True),
+    P("re_gradient", "float", 3.0, "l0", "radius of the pressure gradient", 1.0, low_open=True),
     P("re_laplacian", "float", 4.0, "l0", "radius of the Laplacian (viscosity and PPE)", 1.0,
       low_open=True),
     P("pressure", "str", "implicit", "-",
