@@ -165,20 +165,11 @@ def _check(args):
 
 
 def _probes(args):
+    from .io import open_output
     from .probes import write_csv
 
-    for path in write_csv(_read(args.file), args.csv):
+    for path in write_csv(open_output(args.file), args.csv):
         print(path)
-
-
-def _read(path):
-    from .io import read
-    from .parameters import ConfigError
-
-    try:
-        return read(path)
-    except (OSError, ValueError) as err:
-        raise ConfigError(f"cannot read output file {path!r}: {err}") from None
 
 
 def _compare(args):

@@ -148,12 +148,6 @@ def animate(path, out=None, field: str = "pressure", fps: int = 10, vmin=None,
 
 
 def _open(path):
-    from .io import read
+    from .io import open_output
 
-    try:
-        res = read(path)
-    except (OSError, ValueError) as err:
-        raise ConfigError(f"cannot read output file {str(path)!r}: {err}") from None
-    if not len(res):
-        raise ConfigError(f"{path} holds no complete frame yet")
-    return res
+    return open_output(path, need_frames=True)

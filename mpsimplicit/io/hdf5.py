@@ -282,3 +282,17 @@ class Results:
 def read(path) -> Results:
     """Open an output file for reading."""
     return Results(path)
+
+
+def open_output(path, need_frames: bool = False) -> Results:
+    """:func:`read` for command-line use: an unreadable file (or, with ``need_frames``, one
+    without a complete frame) is a ``ConfigError`` naming it."""
+    from ..parameters import ConfigError
+
+    try:
+        res = read(path)
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"cannot read output file {str(path)!r}: {err}") from None
+    if need_frames and not len(res):
+        raise ConfigError(f"{path} holds no complete frame yet")
+    return res
