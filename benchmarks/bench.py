@@ -3,44 +3,84 @@
 Run by hand (never a timed test):
 
     python benchmarks/bench.py [--case NAME ...] [--variant implicit|weakly_compressible]
-                               [--steps N] [--json FILE]
+                               [--steps N] [--json FILE] [--time-to-solution T]
+                               [--cold-cache]
 
-Cases are fixed and deterministic (lattice initial conditions, no randomness): dam breaks
-of the Koshizuka & Oka geometry (column 0.146 x 0.292 m, tank 0.584 m) at spacings chosen
-for about 10k, 40k and 160k particles (fluid + wall + dummy). The first steps (compilation
-and the start of the collapse) are run untimed; the compile time of the first step is
-reported separately. Wall time per simulated second is measured over the timed steps
-only (early in the collapse, where the implicit step is still at ``dt_max``); whole-run
-figures come from ``mpsimplicit compare``.
+Cases are fixed and deterministic (lattice initial conditions, no randomness):
+
+- ``dam-break-10k``, ``-40k``, ``-160k``: the Koshizuka & Oka geometry (column 0.146 x
+  0.292 m, tank 0.584 m) at spacings giving about 10k, 40k and 160k particles (fluid + wall
+  + dummy);
+- ``flume-seed``: the seed thesis's flagship run, flume 7.31 m on a 0.93% slope, column
+  3.37 x 0.25 m, ``l0 = 0.005 m`` (about 40k particles);
+- ``peer-dam-break``: PySPH's 2D dam break (column 1 m x 2 m, tank 4 m wide and 4 m high,
+  ``l0 = 0.015 m``), the geometry the peers were timed on.
+
+Step mode (default): ``--warmup`` untimed steps (compilation and the start of the
+collapse), then ``--steps`` timed ones. Time-to-solution mode (``--time-to-solution T``):
+the case runs as a user runs it (``Simulation`` writing its output frames, log and
+checkpoint to a temporary directory) to simulated time ``T``; compilation is done first
+(two steps of the same case at a 4x coarser spacing, timed and reported apart). Dam breaks then report their surge front
+against Martin & Moyce (T <= 3) and the flume its surface profile against Ritter/Chanson at
+``t' = 3.13``, with the validation suite's thresholds.
+
+Each row has the particle count, steps, wall time, particle-steps per second, the time of
+each phase (neighbour search, explicit terms, free surface, PPE assembly, AMG setup, CG
+solve, correction, boundaries, output), CG iterations per step, AMG hierarchy builds,
+neighbour-list builds, the first step's time (with compilation) and peak memory.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import sys
+import tempfile
 import time
+from pathlib import Path
 
 CASES = {
     "dam-break-10k": dict(case="dam-break", l0=0.146 / 62),
     "dam-break-40k": dict(case="dam-break", l0=0.146 / 135),
     "dam-break-160k": dict(case="dam-break", l0=0.146 / 275),
+    "flume-seed": dict(case="flume", l0=0.005),
+    "peer-dam-break": dict(case="dam-break", l0=0.015, column_width=1.0, column_height=2.0,
+                           tank_width=4.0, tank_height=4.0),
 }
+DEFAULT_CASES = ("dam-break-10k", "dam-break-40k", "dam-break-160k")
 
 
-def run(name: str, variant: str, steps: int, warmup: int) -> dict:
+def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
+    n = model.state.n
+    return {
+        "case": name, "variant": variant, "n_particles": n,
+        "n_fluid": int((model.state.kind == 0).sum()), "steps": steps, "wall_s": wall,
+        "ms_per_step": 1000 * wall / steps, "particle_steps_per_s": n * steps / wall,
+        "mean_dt_s": simulated / steps, "simulated_s": simulated,
+        "wall_s_per_simulated_s": wall / simulated,
+        "phases_s": dict(sorted(model.timers.items())),
+        "cg_iterations_per_step": sum(its) / max(len(its), 1),
+        "cg_rtol": model.solver.rtol,
+        "amg_builds": amg, "neighbor_builds": builds,
+        "first_step_s_incl_compile": first,
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def run_steps(name: str, variant: str, steps: int, warmup: int) -> dict:
     from mpsimplicit import cases
 
     spec = dict(CASES[name])
     case = spec.pop("case")
-    model, config = cases.build(case, pressure=variant, **spec)
+    model, _ = cases.build(case, pressure=variant, **spec)
     t0 = time.perf_counter()
     model.step(model.time_step())
     first = time.perf_counter() - t0
     for _ in range(warmup - 1):
         model.step(model.time_step())
     model.timers.clear()
-    builds0 = model.neighbors.builds
+    builds0, amg0 = model.neighbors.builds, model.solver.rebuilds
     its = []
     simulated = 0.0
     t0 = time.perf_counter()
@@ -50,45 +90,103 @@ def run(name: str, variant: str, steps: int, warmup: int) -> dict:
         simulated += dt
         its.append(info.solve.iterations)
     wall = time.perf_counter() - t0
-    n = model.state.n
-    return {
-        "case": name, "variant": variant, "n_particles": n,
-        "n_fluid": int((model.state.kind == 0).sum()), "steps": steps, "wall_s": wall,
-        "ms_per_step": 1000 * wall / steps, "particle_steps_per_s": n * steps / wall,
-        "mean_dt_s": simulated / steps, "wall_s_per_simulated_s": wall / simulated,
-        "phases_s": dict(sorted(model.timers.items())),
-        "cg_iterations_per_step": sum(its) / len(its),
-        "neighbor_rebuilds": model.neighbors.builds - builds0,
-        "first_step_s_incl_compile": first,
-        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-    }
+    return _row(name, variant, model, steps, wall, simulated, its,
+                model.neighbors.builds - builds0, model.solver.rebuilds - amg0, first)
+
+
+def run_to(name: str, variant: str, t_end: float) -> dict:
+    """Run ``name`` to simulated time ``t_end`` with output, as a user would."""
+    import mpsimplicit
+    from mpsimplicit import cases
+    from mpsimplicit.simulation import Simulation
+
+    spec = dict(CASES[name])
+    case = spec.pop("case")
+    model, config = cases.build(case, pressure=variant, t_end=t_end, **spec)
+    # compile first: two steps of the same case at a 4x coarser spacing
+    warm, _ = cases.build(case, pressure=variant, **{**spec, "l0": 4 * spec["l0"]})
+    t0 = time.perf_counter()
+    for _ in range(2):
+        warm.step(warm.time_step())
+    first = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"{case}.h5"
+        sim = Simulation(model, t_end, config["output_interval"], path=path, case=case,
+                         config=config, progress="lines", progress_every=30.0)
+        t0 = time.perf_counter()
+        sim.run()
+        wall = time.perf_counter() - t0
+        its = [h.solve.iterations for h in sim.history]
+        row = _row(name, variant, model, sim.steps, wall, sim.time, its,
+                   model.neighbors.builds, model.solver.rebuilds, first)
+        row["time_to_solution_s"] = t_end
+        row["unconverged_solves"] = sim.unconverged
+        row.update(accuracy(case, mpsimplicit.read(path)))
+    return row
+
+
+def accuracy(case: str, res) -> dict:
+    """The validation metric the case has (same measure and threshold as ``validation/``)."""
+    import numpy as np
+
+    if case == "dam-break":
+        from mpsimplicit.cases.dam_break import front_series, load_reference
+
+        T, Z = front_series(res)
+        ref = load_reference("martin_moyce_1952_n2_2_front.csv")
+        sel = ref[:, 0] <= min(3.0, T.max())
+        sim = np.interp(ref[sel, 0], T, Z)
+        err = float(np.sqrt(np.sum((sim - ref[sel, 1]) ** 2) / np.sum(ref[sel, 1] ** 2)))
+        return {"front_rrmse_martin_moyce": err, "front_threshold": 0.10,
+                "front_T_max": float(min(3.0, T.max()))}
+    if case == "flume":
+        from mpsimplicit.cases import flume
+
+        if res.times[-1] < 3.13 * np.sqrt(0.25 / 9.81):
+            return {}
+        m = flume.compare(res)
+        return {"surface_rrmse_ritter_chanson": m["rrmse"], "surface_threshold": 0.08}
+    return {}
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", action="append", choices=sorted(CASES),
-                    help="case(s) to run (default: all)")
+                    help=f"case(s) to run (default: {', '.join(DEFAULT_CASES)})")
     ap.add_argument("--variant", action="append",
                     choices=("implicit", "weakly_compressible"),
                     help="pressure model(s) (default: both)")
     ap.add_argument("--steps", type=int, default=20, help="timed steps per case")
     ap.add_argument("--warmup", type=int, default=5, help="untimed steps first")
+    ap.add_argument("--time-to-solution", type=float, metavar="T",
+                    help="run each case to simulated time T s (with output) instead")
+    ap.add_argument("--cold-cache", action="store_true",
+                    help="compile into an empty Numba cache (measures compile time)")
     ap.add_argument("--json", help="write the rows to this file")
     args = ap.parse_args(argv)
+    if args.cold_cache:
+        os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="numba-cold-")
     rows = []
-    for name in args.case or list(CASES):
+    for name in args.case or DEFAULT_CASES:
         for variant in args.variant or ("implicit", "weakly_compressible"):
-            r = run(name, variant, args.steps, args.warmup)
+            if args.time_to_solution:
+                r = run_to(name, variant, args.time_to_solution)
+            else:
+                r = run_steps(name, variant, args.steps, args.warmup)
             rows.append(r)
             phases = ", ".join(f"{k} {1000 * v / r['steps']:.1f}"
                                for k, v in r["phases_s"].items())
-            print(f"{name} [{variant}]: {r['n_particles']} particles, {r['ms_per_step']:.1f} "
-                  f"ms/step, {r['particle_steps_per_s']:.3g} particle-steps/s, "
+            extra = "".join(f", {k} {r[k]:.4g}" for k in
+                            ("front_rrmse_martin_moyce", "surface_rrmse_ritter_chanson")
+                            if k in r)
+            print(f"{name} [{variant}]: {r['n_particles']} particles, {r['steps']} steps, "
+                  f"{r['wall_s']:.1f} s wall, {r['ms_per_step']:.1f} ms/step, "
+                  f"{r['particle_steps_per_s']:.3g} particle-steps/s, "
                   f"dt {r['mean_dt_s']:.2e} s, {r['wall_s_per_simulated_s']:.3g} s wall per "
-                  f"simulated s, CG "
-                  f"{r['cg_iterations_per_step']:.1f} it/step, {r['neighbor_rebuilds']} "
-                  f"neighbour builds, first step {r['first_step_s_incl_compile']:.1f} s, "
-                  f"peak RSS {r['peak_rss_mb']:.0f} MB\n  phases (ms/step): {phases}",
+                  f"simulated s, CG {r['cg_iterations_per_step']:.1f} it/step, "
+                  f"{r['amg_builds']} AMG builds, {r['neighbor_builds']} neighbour builds, "
+                  f"first step {r['first_step_s_incl_compile']:.1f} s, "
+                  f"peak RSS {r['peak_rss_mb']:.0f} MB{extra}\n  phases (ms/step): {phases}",
                   flush=True)
     if args.json:
         with open(args.json, "w") as f:

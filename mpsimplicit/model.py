@@ -94,7 +94,9 @@ class Model:
                                          and self.pressure_model == "implicit")
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
-        self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"])
+        self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"],
+                            policy=cfg["amg_policy"],
+                            rebuild_iterations=cfg["amg_rebuild_iterations"])
         self.wall_velocity = cfg["wall_velocity"]
         self.shifting = cfg["shifting"]
         self.shifting_coefficient = cfg["shifting_coefficient"]
@@ -159,7 +161,8 @@ class Model:
         """Everything beyond the particle arrays that the next steps depend on."""
         nl = self.neighbors
         return {"removed": self.removed,
-                "neighbor_x_ref": nl.x_ref if nl.valid else None}
+                "neighbor_x_ref": nl.x_ref if nl.valid else None,
+                **self.solver.state()}
 
     def restore(self, state: ParticleState, saved: dict):
         """Continue from a checkpoint: the particle ``state`` and ``checkpoint_state()``."""
@@ -171,6 +174,7 @@ class Model:
             self.neighbors.build(np.ascontiguousarray(x_ref))   # the list the run had
         else:
             self.neighbors.invalidate()
+        self.solver.restore(saved)
 
     # -- stepping ------------------------------------------------------------------------
     def time_step(self) -> float:

@@ -174,6 +174,12 @@ SOLVER = [
     P("amg_radius", "float", 2.1, "l0",
       "build the AMG hierarchy from the PPE assembled at this smaller radius (cheaper, CG "
       "still solves the PPE); 0 or >= re_laplacian: from the PPE itself", 0.0),
+    P("amg_policy", "str", "reuse", "-",
+      "AMG hierarchy: reuse (kept over steps, rebuilt by the rule in pressure/implicit/"
+      "solver.py) or rebuild (new every step)", choices=("reuse", "rebuild")),
+    P("amg_rebuild_iterations", "int", 10, "-",
+      "reuse policy: rebuild once the extra CG iterations since the last build exceed this",
+      0),
     P("shifting", "str", "none", "-",
       "particle shifting after each step: none, or fickian (Lind et al. 2012 style, "
       "free-surface region left alone)", choices=("none", "fickian")),

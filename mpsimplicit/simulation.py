@@ -208,6 +208,7 @@ class Simulation:
                 if not self.probes.empty and self.time >= self.next_probe - 1e-12:
                     self._sample_probes()
                 if writer is not None:
+                    t_out = time.perf_counter()
                     writer.log(time=self.time, dt=dt, cg_iterations=info.solve.iterations,
                                cg_residual=info.solve.residual,
                                cg_converged=int(info.solve.converged),
@@ -223,6 +224,8 @@ class Simulation:
                         self.next_checkpoint = _advance(self.next_checkpoint,
                                                         self.checkpoint_interval, self.time)
                         self.write_checkpoint()
+                    timers = self.model.timers
+                    timers["output"] = timers.get("output", 0.0) + time.perf_counter() - t_out
                 bar.update(self.time, self.steps, dt, info.solve.iterations,
                            self.model.state.n)
                 if self._stop is not None:

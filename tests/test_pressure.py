@@ -8,8 +8,8 @@ from mpsimplicit.particles import DUMMY
 from mpsimplicit.pressure.implicit import AMGCG, assemble, detect_free_surface
 
 
-def tank_system(**kw):
-    model, _ = cases.build("hydrostatic", l0=0.02, **kw)
+def tank_system(l0=0.02, **kw):
+    model, _ = cases.build("hydrostatic", l0=l0, **kw)
     s = model.state
     model.neighbors.build(s.x)
     g = model.geometry()
@@ -106,3 +106,64 @@ def test_solve_reproducible_and_leaves_global_rng_alone():
     np.random.rand(7)                       # whatever the caller does in between
     p2, _ = m.solver.solve(system.A, b)
     assert np.array_equal(p1, p2)
+
+
+def _moved_system(model, step=0.3):
+    """The tank's PPE after every particle moved by a random ``step * l0`` (fixed seed)."""
+    s = model.state
+    rng = np.random.default_rng(7)
+    x = s.x.copy()
+    fl = s.kind == 0
+    x[fl] += step * model.l0 * rng.uniform(-1, 1, (int(fl.sum()), 2))
+    model.neighbors.build(x)
+    g = ops.Geometry.of(x, model.neighbors)
+    n = ops.number_density(g, model.weight, model.c_density.re)
+    cnt = ops.neighbor_count(g, model.c_density.re)
+    surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
+                               model.beta, model.beta_count)
+    return assemble(x, model.neighbors, s.kind, surf, model.weight, model.c_laplacian)
+
+
+def test_reused_hierarchy_is_spd_and_reaches_rtol_on_a_changed_system():
+    """A hierarchy built on one configuration preconditions the PPE of moved, reordered
+    particles with a different surface set: the operator stays symmetric, CG still meets
+    the tolerance, and no rebuild happens."""
+    model, _, first = tank_system(l0=0.005)          # several levels
+    ids = model.state.id
+    solver = AMGCG(rtol=1e-8, policy="reuse")
+    b0 = np.random.default_rng(1).random(first.rows.size)
+    _, r0 = solver.solve(first.A, b0, ids=ids[first.rows])
+    assert r0.rebuilt and solver.rebuilds == 1 and len(solver.hierarchy.levels) >= 2
+    moved = _moved_system(model)
+    perm = np.random.default_rng(3).permutation(moved.rows.size)     # new particle order
+    A = moved.A[perm][:, perm].tocsr()
+    row_ids = ids[moved.rows][perm]
+    assert not np.array_equal(row_ids, ids[first.rows])
+    assert not set(row_ids) <= set(ids[first.rows])                  # and a new surface
+    b = np.random.default_rng(2).random(A.shape[0])
+    x, res = solver.solve(A, b, ids=row_ids)
+    assert not res.rebuilt and solver.rebuilds == 1 and res.converged
+    assert np.linalg.norm(b - A @ x) <= 1e-8 * np.linalg.norm(b)
+    M = solver.preconditioner(A, row_ids)
+    u, v = np.random.default_rng(4).random((2, A.shape[0]))
+    assert abs(u @ M(v) - v @ M(u)) < 1e-10 * abs(u @ M(v))
+    assert u @ M(u) > 0
+
+
+def test_reuse_rule_rebuilds_after_extra_iterations_and_low_coverage():
+    model, _, system = tank_system()
+    ids = model.state.id[system.rows]
+    b = np.random.default_rng(1).random(system.rows.size)
+    solver = AMGCG(rtol=1e-8, policy="reuse", rebuild_iterations=3)
+    solver.solve(system.A, b, ids=ids)
+    solver.extra_iterations = 4                      # as if stale solves had cost 4 more
+    assert solver.solve(system.A, b, ids=ids)[1].rebuilt
+    keep = np.arange(system.rows.size) % 10 != 0     # 10% of the unknowns new to it
+    new_ids = ids.copy()
+    new_ids[~keep] += ids.max() + 1
+    assert solver.solve(system.A, b, ids=new_ids)[1].rebuilt
+    assert solver.rebuilds == 3
+    every = AMGCG(rtol=1e-8, policy="rebuild")
+    for _ in range(2):
+        every.solve(system.A, b, ids=ids)
+    assert every.rebuilds == 2

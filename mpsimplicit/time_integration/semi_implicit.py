@@ -113,8 +113,9 @@ def pressure_system(model, n_star, n_old, surface, dt):
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift)
     if model.c_amg is not None:
-        system.hierarchy_matrix = assemble(s.x, model.neighbors, s.kind, surface, model.weight,
-                                           model.c_amg, shift).A
+        # assembled only when the solver builds a new hierarchy
+        system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,
+                                                   model.weight, model.c_amg, shift).A
     func, needs_div = SOURCES[model.source]
     div_u = (ops.divergence(model.geometry(), s.u, model.weight, model.c_gradient,
                             rows=system.rows) if needs_div else None)
@@ -130,7 +131,8 @@ def solve_pressure(model, system, b):
                           f"rows: the particle state has broken down")
     try:
         p, result = model.solver.solve(system.A, b, x0=s.p[system.rows],
-                                       hierarchy_matrix=system.hierarchy_matrix)
+                                       hierarchy_matrix=system.hierarchy_matrix,
+                                       ids=s.id[system.rows])
     except (RuntimeError, ArithmeticError, ValueError) as err:
         raise BlowUpError(f"the pressure solve failed ({err}); the particle distribution has "
                           f"broken down (a smaller time step or cfl may help)") from err

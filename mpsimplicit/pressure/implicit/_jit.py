@@ -56,3 +56,4 @@ def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, coef, sh
             diag_pos = pos
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
+

@@ -9,6 +9,7 @@ compressibility adds ``rho alpha / dt^2`` to the diagonal.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -24,7 +25,8 @@ class PPESystem:
     A: sp.csr_matrix
     rows: np.ndarray       # (M,) particle index of each unknown
     unknown: np.ndarray    # (N,) unknown index of each particle, -1 if none
-    hierarchy_matrix: sp.csr_matrix | None = None   # optional AMG-only matrix, same rows
+    #: optional AMG-only matrix on the same rows, or a function returning it (built lazily)
+    hierarchy_matrix: sp.csr_matrix | Callable[[], sp.csr_matrix] | None = None
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0) -> PPESystem:

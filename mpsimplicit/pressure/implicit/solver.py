@@ -4,15 +4,36 @@ Stopping rule (SciPy's): ``||b - A x|| <= max(rtol * ||b||, atol)``. Every solve
 :class:`SolveResult`; non-convergence is flagged in it and counted by the caller, never
 silent.
 
-Hierarchy policy ``"rebuild"``: a new hierarchy for each solve. The free-surface set (and so
-the matrix size) changes from step to step, so an old hierarchy rarely fits; measured reuse
-after a surface change cost 50+ iterations.
+The hierarchy is built from ``hierarchy_matrix`` when one is given: a compact-radius
+Laplacian on the same unknowns is spectrally close to the wide-radius PPE and several times
+sparser, so its hierarchy is cheaper to build and to apply while CG still solves the PPE
+itself to the requested tolerance (measured at 36k unknowns: setup 97 ms instead of 191 ms,
+17 iterations instead of 16, solve 142 ms instead of 327 ms).
 
-The hierarchy may be built from another SPD matrix than the one solved (``hierarchy_matrix``):
-a compact-radius Laplacian on the same unknowns is spectrally close to the wide-radius PPE
-and several times sparser, so its hierarchy is cheaper to build and to apply while CG still
-solves the PPE itself to the requested tolerance (measured, 36k unknowns, 46 nonzeros a row:
-setup 97 ms instead of 191 ms, 17 iterations instead of 16, solve 142 ms instead of 327 ms).
+Hierarchy policies
+------------------
+``"rebuild"``: a new hierarchy for every solve.
+
+``"reuse"`` (default): a hierarchy stays in use over the following steps. Its rows are
+keyed by particle id, so it still applies after the particles were reordered, some left
+(outflow) or the free surface moved: the preconditioner is ``S^T M S + D_u^{-1}``, with
+``S`` picking the rows the hierarchy knows, ``M`` its V-cycle, and Jacobi (``D_u`` the
+diagonal of ``A``) for unknowns it does not know. That operator is symmetric positive
+definite, so CG still converges to the same tolerance; only the iteration count grows as
+the particles move away from the configuration the hierarchy was built on. The rebuild
+rule is deterministic (a run repeats bit for bit, and a restart equals the uninterrupted
+run): rebuild when
+
+- there is no hierarchy, the caller gave no particle ids, or the last solve failed;
+- fewer than ``min_coverage`` of the unknowns are known to the hierarchy;
+- the extra iterations summed over the solves since the last rebuild, counted against the
+  first solve after it, exceed ``rebuild_iterations`` (a rent-or-buy rule: the extra work
+  paid by a stale hierarchy never exceeds about one setup, which costs about that many
+  iterations; measured, 40k dam break: setup 30-40 ms, one iteration 2.5-3 ms);
+- the hierarchy is ``max_age`` solves old.
+
+Measured (dam break, 7.6k unknowns, 40 steps on one hierarchy): 15 iterations fresh, 16
+after 4 steps, 18 after 12, 22 after 21, 28 after 40.
 """
 from __future__ import annotations
 
@@ -21,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyamg
-import scipy.sparse.linalg as spla
+import scipy.sparse as sp
 
 
 @dataclass
@@ -31,34 +52,27 @@ class SolveResult:
     iterations: int
     residual: float        # ||b - A x|| / ||b|| (0 when b = 0)
     converged: bool
-    setup_time: float      # s, AMG hierarchy construction
+    setup_time: float      # s, AMG hierarchy construction (0 when reused)
     solve_time: float      # s, CG iterations
+    rebuilt: bool = False  # a new hierarchy was built for this solve
 
 
-class AMGCG:
-    """PCG with a pyamg smoothed-aggregation V-cycle (symmetric Gauss-Seidel smoothing)."""
+class Hierarchy:
+    """A pyamg smoothed-aggregation hierarchy applied as one V-cycle (symmetric
+    Gauss-Seidel pre- and post-smoothing, sparse LU on the coarsest level).
 
-    policies = ("rebuild",)
+    Every level is stored as CSR: pyamg keeps coarse operators in BSR with 1x1 blocks,
+    whose Gauss-Seidel kernel was measured 15x slower than the CSR one (a V-cycle at 36k
+    unknowns: 6.9 ms -> 3.7 ms). The cycle is applied directly, without pyamg's ``solve``
+    wrapper and its two residual norms per call.
+    """
+
     SEED = 20260101
 
-    def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
-                 policy: str = "rebuild"):
-        if policy not in self.policies:
-            raise ValueError(f"unknown AMG policy {policy!r}; choose {self.policies}")
-        self.rtol, self.atol, self.maxiter, self.policy = rtol, atol, int(maxiter), policy
-
-    def solve(self, A, b, x0=None, hierarchy_matrix=None):
-        """Solve ``A x = b``; returns ``(x, SolveResult)``. The AMG hierarchy is built from
-        ``hierarchy_matrix`` (same shape, SPD) when given, else from ``A``."""
-        nb = float(np.linalg.norm(b))
-        if A.shape[0] == 0 or nb == 0.0:
-            return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
-        t0 = time.perf_counter()
-        H = A if hierarchy_matrix is None else hierarchy_matrix
+    def __init__(self, H: sp.csr_matrix):
         # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
-        # generator; a fixed seed makes every solve reproducible (runs repeat bit for bit in
-        # any process, so a restart equals the uninterrupted run), and the caller's generator
-        # state is put back untouched
+        # generator; a fixed seed makes every build reproducible (runs repeat bit for bit in
+        # any process), and the caller's generator state is put back untouched
         rng_state = np.random.get_state()
         np.random.seed(self.SEED)
         try:
@@ -67,16 +81,192 @@ class AMGCG:
                                                   improve_candidates=None)
         finally:
             np.random.set_state(rng_state)
-        M = ml.aspreconditioner(cycle="V")
+        self.ml = ml
+        self.levels = ml.levels
+        for lvl in self.levels:
+            lvl.A = sp.csr_matrix(lvl.A)
+            if hasattr(lvl, "P"):
+                lvl.P = sp.csr_matrix(lvl.P)
+                lvl.R = sp.csr_matrix(lvl.R)
+        self.coarse_solver = ml.coarse_solver
+        self.size = H.shape[0]
+
+    def apply(self, b: np.ndarray) -> np.ndarray:
+        """One V-cycle for ``A z = b`` from ``z = 0``."""
+        return self._cycle(0, b)
+
+    def _cycle(self, k: int, b: np.ndarray) -> np.ndarray:
+        lvl = self.levels[k]
+        if k == len(self.levels) - 1:
+            return np.asarray(self.coarse_solver(lvl.A, b)).ravel()
+        x = np.zeros_like(b)
+        lvl.presmoother(lvl.A, x, b)
+        x += lvl.P @ self._cycle(k + 1, lvl.R @ (b - lvl.A @ x))
+        lvl.postsmoother(lvl.A, x, b)
+        return x
+
+
+class AMGCG:
+    """PCG with a smoothed-aggregation AMG preconditioner and a hierarchy reuse policy
+    (module docstring)."""
+
+    policies = ("reuse", "rebuild")
+
+    def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
+                 policy: str = "reuse", rebuild_iterations: int = 10, max_age: int = 100,
+                 min_coverage: float = 0.99):
+        if policy not in self.policies:
+            raise ValueError(f"unknown AMG policy {policy!r}; choose {self.policies}")
+        self.rtol, self.atol, self.maxiter, self.policy = rtol, atol, int(maxiter), policy
+        self.rebuild_iterations, self.max_age = int(rebuild_iterations), int(max_age)
+        self.min_coverage = float(min_coverage)
+        self.rebuilds = 0
+        self.reset()
+
+    def reset(self):
+        """Drop the hierarchy; the next solve builds a new one."""
+        self.hierarchy = None
+        self.hierarchy_matrix = None   # what it was built from (kept for checkpoints)
+        self.ids = None                # particle id of each hierarchy row
+        self._slot = None              # id -> hierarchy row, -1 if unknown
+        self.age = 0
+        self.reference_iterations = 0
+        self.extra_iterations = 0
+        self.failed = False
+
+    # -- hierarchy bookkeeping -------------------------------------------------------------
+    def _build(self, H, ids):
+        self.hierarchy = Hierarchy(H)
+        self.hierarchy_matrix = H
+        self.ids = None if ids is None else np.asarray(ids, dtype=np.int64).copy()
+        if self.ids is not None and self.ids.size:
+            self._slot = np.full(int(self.ids.max()) + 1, -1, dtype=np.int64)
+            self._slot[self.ids] = np.arange(self.ids.size)
+        else:
+            self._slot = None
+        self.age = 0
+        self.extra_iterations = 0
+        self.reference_iterations = -1
+        self.failed = False
+        self.rebuilds += 1
+
+    def _slots(self, ids):
+        """Hierarchy row of each unknown (-1 where unknown to it)."""
+        slot = np.full(ids.size, -1, dtype=np.int64)
+        known = ids < self._slot.size
+        slot[known] = self._slot[ids[known]]
+        return slot
+
+    def _needs_rebuild(self, ids, n):
+        if self.policy == "rebuild" or self.hierarchy is None or ids is None or self.failed:
+            return True
+        if self._slot is None or self.age >= self.max_age:
+            return True
+        if self.extra_iterations > self.rebuild_iterations:
+            return True
+        slot = self._slots(ids)
+        return bool(np.count_nonzero(slot >= 0) < self.min_coverage * n)
+
+    def preconditioner(self, A, ids):
+        """The preconditioner for ``A`` whose rows are the particles ``ids``, as a function
+        ``r -> z``."""
+        hier = self.hierarchy
+        if ids is None or (self.ids.size == ids.size and np.array_equal(self.ids, ids)):
+            return hier.apply
+        slot = self._slots(np.asarray(ids, dtype=np.int64))
+        known = np.flatnonzero(slot >= 0)
+        target = slot[known]
+        dinv = 1.0 / A.diagonal()
+        buf = np.zeros(hier.size)
+
+        def apply(r):
+            buf[target] = r[known]
+            zh = hier.apply(buf)
+            z = dinv * r
+            z[known] = zh[target]
+            return z
+
+        return apply
+
+    # -- checkpoints -----------------------------------------------------------------------
+    def state(self) -> dict:
+        """What a restart needs to continue with the same hierarchy (bit for bit)."""
+        if self.hierarchy is None or self.ids is None:
+            return {}
+        H = self.hierarchy_matrix
+        return {"amg_data": H.data, "amg_indices": H.indices, "amg_indptr": H.indptr,
+                "amg_ids": self.ids,
+                "amg_counters": np.array([self.age, self.reference_iterations,
+                                          self.extra_iterations, int(self.failed)])}
+
+    def restore(self, saved: dict):
+        self.reset()
+        if "amg_data" not in saved:
+            return
+        n = saved["amg_indptr"].size - 1
+        H = sp.csr_matrix((saved["amg_data"], saved["amg_indices"], saved["amg_indptr"]),
+                          shape=(n, n))
+        rebuilds = self.rebuilds
+        self._build(H, saved["amg_ids"])
+        self.rebuilds = rebuilds
+        age, ref, extra, failed = (int(v) for v in saved["amg_counters"])
+        self.age, self.reference_iterations = age, ref
+        self.extra_iterations, self.failed = extra, bool(failed)
+
+    # -- the solve -------------------------------------------------------------------------
+    def solve(self, A, b, x0=None, hierarchy_matrix=None, ids=None):
+        """Solve ``A x = b``; returns ``(x, SolveResult)``.
+
+        ``hierarchy_matrix``: the SPD matrix (same rows as ``A``) to build a hierarchy from,
+        or a function returning it (called only when a rebuild is due); default ``A``.
+        ``ids``: a stable label (the particle id) of each row, which lets the hierarchy be
+        reused over later solves; without it every solve builds its own.
+        """
+        nb = float(np.linalg.norm(b))
+        if A.shape[0] == 0 or nb == 0.0:
+            return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
+        t0 = time.perf_counter()
+        rebuilt = self._needs_rebuild(ids, A.shape[0])
+        if rebuilt:
+            H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
+            self._build(A if H is None else H, ids)
+        M = self.preconditioner(A, ids)
         t1 = time.perf_counter()
-        it = [0]
-
-        def count(_):
-            it[0] += 1
-
-        x, info = spla.cg(A, b, x0=x0, rtol=self.rtol, atol=self.atol, maxiter=self.maxiter,
-                          M=M, callback=count)
+        x, it, converged = pcg(A, b, M, x0, max(self.rtol * nb, self.atol), self.maxiter)
         t2 = time.perf_counter()
         res = float(np.linalg.norm(b - A @ x)) / nb
-        converged = info == 0
-        return x, SolveResult(it[0], res, converged, t1 - t0, t2 - t1)
+        self.age += 1
+        if self.reference_iterations < 0:
+            self.reference_iterations = it
+        else:
+            self.extra_iterations += max(0, it - self.reference_iterations)
+        self.failed = not converged
+        return x, SolveResult(it, res, converged, t1 - t0 if rebuilt else 0.0, t2 - t1,
+                              rebuilt)
+
+
+def pcg(A, b, M, x0, tol, maxiter):
+    """Preconditioned conjugate gradients; stops when ``||r|| <= tol``. Returns ``(x,
+    iterations, converged)``. (SciPy's serial CSR product is used: measured faster than a
+    parallel compiled loop on these machines, 1.5 ms against 1.9 ms at 1.7M nonzeros; the
+    product is bound by memory bandwidth.)"""
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
+    r = b.copy() if x0 is None else b - A @ x
+    if np.sqrt(r @ r) <= tol:
+        return x, 0, True
+    z = M(r)
+    p = z.copy()
+    rz = r @ z
+    for it in range(1, maxiter + 1):
+        q = A @ p
+        alpha = rz / (p @ q)
+        x += alpha * p
+        r -= alpha * q
+        if np.sqrt(r @ r) <= tol:
+            return x, it, True
+        z = M(r)
+        rz_new = r @ z
+        p *= rz_new / rz
+        p += z
+        rz = rz_new
+    return x, maxiter, False
