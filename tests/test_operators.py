@@ -67,3 +67,34 @@ def test_rows_subset_leaves_others_zero():
     g = ops.Geometry.of(x, neighbors_for(x, 2.1))
     nd = ops.number_density(g, w, 2.1, rows=np.array([3, 5]))
     assert nd[3] > 0 and nd[5] > 0 and np.count_nonzero(nd) == 2
+
+
+@pytest.mark.parametrize("dim,n,periodic", [(2, 14, False), (2, 14, True), (3, 8, False)])
+def test_fused_kernels_match_dense_reference(dim, n, periodic):
+    """The one-pass kernels (number density with count; the minimum-pressure gradient)
+    against direct dense formulas on a jittered cloud, periodic on axis 0 or not."""
+    w = get_weight("koshizuka")
+    re = 2.1
+    rng = np.random.default_rng(3)
+    x = lattice_points(dim, n) + rng.uniform(-0.3, 0.3, (n**dim, dim))
+    period = np.zeros(dim)
+    if periodic:
+        period[0] = float(n)
+        x[:, 0] %= n
+    c = lattice_constants(w, re, 1.0, dim)
+    g = ops.Geometry.of(x, neighbors_for(x, re, period=period, skin=0.5))
+    phi = rng.random(len(x))
+    nd, cnt = ops.density_and_count(g, w, re)
+    grad = ops.gradient(g, phi, w, c, minimum=True)
+    r = x[None, :, :] - x[:, None, :]
+    if periodic:
+        r[..., 0] -= period[0] * np.floor(r[..., 0] / period[0] + 0.5)
+    dist = np.linalg.norm(r, axis=2)
+    near = (dist < re) & ~np.eye(len(x), dtype=bool)
+    wij = np.where(near, w(np.where(near, dist, 1.0), re), 0.0)
+    assert np.allclose(nd, wij.sum(1), rtol=1e-12)
+    assert np.array_equal(cnt, near.sum(1))
+    phat = np.minimum(phi, np.where(near, phi[None, :], np.inf).min(1))
+    e = r * (wij / np.where(near, dist**2, 1.0))[..., None]
+    ref = (dim / c.n0) * np.einsum("ij,ijk->ik", phi[None, :] - phat[:, None], e)
+    assert np.allclose(grad, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())

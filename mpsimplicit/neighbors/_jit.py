@@ -19,7 +19,21 @@ def disp(x, i, j, k, period):
 
 @njit(cache=True, inline="always")
 def dist2(x, i, j, period):
-    """Squared minimum-image distance between particles ``i`` and ``j``."""
+    """Squared minimum-image distance between particles ``i`` and ``j``.
+
+    The 2D branch is written out: LLVM cannot unroll the loop over a run-time dimension,
+    and the unrolled form was measured 30% faster in every pair kernel (number density at
+    40k particles: 11.1 -> 7.6 ms)."""
+    if x.shape[1] == 2:
+        dx = x[j, 0] - x[i, 0]
+        L = period[0]
+        if L > 0.0:
+            dx -= L * np.floor(dx / L + 0.5)
+        dy = x[j, 1] - x[i, 1]
+        L = period[1]
+        if L > 0.0:
+            dy -= L * np.floor(dy / L + 0.5)
+        return dx * dx + dy * dy
     s = 0.0
     for k in range(x.shape[1]):
         dx = disp(x, i, j, k, period)
@@ -86,6 +100,8 @@ def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2,
     cap = buf.shape[1]
     for i in prange(n):
         c = 0
+        last = -1
+        ordered = True
         for o in range(offsets.shape[0]):
             nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
             if nc < 0:
@@ -95,13 +111,13 @@ def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2,
                 if j != i and dist2(x, i, j, period) < cutoff2:
                     if c < cap:
                         buf[i, c] = j
+                    if j < last:
+                        ordered = False
+                    last = j
                     c += 1
         counts[i] = c
-        if c <= cap:
-            for q in range(1, c):
-                if buf[i, q] < buf[i, q - 1]:
-                    buf[i, :c].sort()
-                    break
+        if c <= cap and not ordered:
+            buf[i, :c].sort()
 
 
 @njit(cache=True, parallel=True)

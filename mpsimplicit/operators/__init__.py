@@ -55,6 +55,15 @@ def neighbor_count(g: Geometry, re: float, rows=None) -> np.ndarray:
     return out
 
 
+def density_and_count(g: Geometry, weight: WeightFunction, re: float, rows=None):
+    """Number density and neighbour count within ``re``, in one pass: ``(n, count)``."""
+    n_out = np.zeros(g.x.shape[0])
+    c_out = np.zeros(g.x.shape[0], dtype=np.int64)
+    _jit.density_and_count(_rows(rows, n_out.size), g.x, g.indptr, g.indices, g.period, re,
+                           weight.code, n_out, c_out)
+    return n_out, c_out
+
+
 def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows=None,
              minimum: bool = False, out=None) -> np.ndarray:
     """MPS gradient of the scalar ``phi`` (N,) -> (N, d)."""
@@ -86,5 +95,5 @@ def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=
     return res.reshape(f.shape)
 
 
-__all__ = ["Geometry", "number_density", "neighbor_count", "gradient", "divergence",
-           "laplacian"]
+__all__ = ["Geometry", "number_density", "neighbor_count", "density_and_count", "gradient",
+           "divergence", "laplacian"]

@@ -54,8 +54,9 @@ def step(model, dt: float) -> StepInfo:
     with phase(model, "neighbors"):
         model.update_neighbors()
     with phase(model, "free_surface"):
-        n_star = number_density(model)
-        surface = free_surface(model, n_star)
+        n_star, count = ops.density_and_count(model.geometry(), model.weight,
+                                              model.c_density.re)
+        surface = free_surface(model, n_star, count)
     if model.pressure_model == "implicit":
         with phase(model, "assembly"):
             system, b = pressure_system(model, n_star, n_old, surface, dt)
@@ -101,8 +102,9 @@ def predict(model, acc, dt, fluid):
     return s.u.copy()
 
 
-def free_surface(model, n_star):
-    count = ops.neighbor_count(model.geometry(), model.c_density.re)
+def free_surface(model, n_star, count=None):
+    if count is None:
+        count = ops.neighbor_count(model.geometry(), model.c_density.re)
     return detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
                                model.c_density.count, model.beta, model.beta_count)
 

@@ -15,25 +15,15 @@ from ...weights._jit import weight
 
 
 @njit(cache=True, parallel=True)
-def count_row_entries(rows, x, indptr, indices, unk, period, re, row_nnz):
-    re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        c = 1
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if unk[j] >= 0 and dist2(x, i, j, period) < re2:
-                c += 1
-        row_nnz[r] = c
-
-
-@njit(cache=True, parallel=True)
 def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, coef, shift,
-              a_indptr, a_indices, a_data):
+              slot, a_indices, a_data, row_nnz):
+    """One pass over the neighbour pairs: row ``r`` is written from ``slot[r]`` on (room for
+    all its neighbours plus the diagonal), in column order, and its length goes to
+    ``row_nnz[r]``; :func:`compact` then closes the gaps."""
     re2 = re * re
     for r in prange(rows.size):
         i = rows[r]
-        pos = a_indptr[r]
+        pos = slot[r]
         diag_pos = -1
         diag = shift
         for q in range(indptr[i], indptr[i + 1]):
@@ -54,6 +44,20 @@ def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, coef, sh
                 pos += 1
         if diag_pos < 0:
             diag_pos = pos
+            pos += 1
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
+        row_nnz[r] = pos - slot[r]
+
+
+@njit(cache=True, parallel=True)
+def compact(slot, src_indices, src_data, indptr, indices, data):
+    """Copy each row from its slot into the packed CSR arrays (``indptr`` from the row
+    lengths)."""
+    for r in prange(indptr.size - 1):
+        a = slot[r]
+        b = indptr[r]
+        for q in range(indptr[r + 1] - b):
+            indices[b + q] = src_indices[a + q]
+            data[b + q] = src_data[a + q]
 

@@ -43,19 +43,22 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0) -> PPES
     rows = np.flatnonzero(is_unknown).astype(np.int64)
     unknown = np.full(kind.size, -1, dtype=np.int64)
     unknown[rows] = np.arange(rows.size)
+    # one pass over the pairs into slots sized by the neighbour rows, then packed
+    slot = np.zeros(rows.size + 1, dtype=np.int64)
+    np.cumsum(neighbors.indptr[rows + 1] - neighbors.indptr[rows] + 1, out=slot[1:])
+    s_indices = np.empty(slot[-1], dtype=np.int32)
+    s_data = np.empty(slot[-1])
     row_nnz = np.empty(rows.size, dtype=np.int64)
-    _jit.count_row_entries(rows, x, neighbors.indptr, neighbors.indices, unknown,
-                           neighbors.period, c.re, row_nnz)
-    a_indptr = np.zeros(rows.size + 1, dtype=np.int64)
-    np.cumsum(row_nnz, out=a_indptr[1:])
-    a_indices = np.empty(a_indptr[-1], dtype=np.int64)
-    a_data = np.empty(a_indptr[-1])
     coef = 2.0 * x.shape[1] / (c.lam * c.n0)
     _jit.fill_rows(rows, x, neighbors.indptr, neighbors.indices, unknown, in_ppe,
-                   neighbors.period, c.re, weight.code, coef, float(shift),
-                   a_indptr, a_indices, a_data)
+                   neighbors.period, c.re, weight.code, coef, float(shift), slot,
+                   s_indices, s_data, row_nnz)
+    a_indptr = np.zeros(rows.size + 1, dtype=np.int32)
+    np.cumsum(row_nnz, out=a_indptr[1:])
+    a_indices = np.empty(a_indptr[-1], dtype=np.int32)
+    a_data = np.empty(a_indptr[-1])
+    _jit.compact(slot, s_indices, s_data, a_indptr, a_indices, a_data)
     m = rows.size
-    A = sp.csr_matrix((a_data, a_indices.astype(np.int32), a_indptr.astype(np.int32)),
-                      shape=(m, m))
+    A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m))
     A.has_sorted_indices = True
     return PPESystem(A, rows, unknown)
