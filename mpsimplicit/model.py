@@ -19,7 +19,7 @@ from .particles import FLUID, ParticleState
 from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
-from .weights import get_weight, lattice_constants
+from .weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
 
 
 @dataclass
@@ -90,8 +90,18 @@ class Model:
         self.velocity_scale = velocity_scale
         self.source = cfg["source"]
         self.source_gamma = cfg["source_gamma"]
-        self.source_needs_old_density = (self.source == "tanaka_masunaga"
+        self.source_needs_old_density = (self.source in ("tanaka_masunaga", "khayyer_gotoh")
                                          and self.pressure_model == "implicit")
+        self.gradient = cfg["gradient"]
+        self.laplacian = cfg["laplacian"]
+        self.lap_kind = LAPLACIANS[self.laplacian][0]
+        self.lap_coef = laplacian_coefficient(self.weight, self.c_laplacian.re, l0, d,
+                                              self.lap_kind)[0]
+        self.amg_lap_coef = (None if self.c_amg is None else laplacian_coefficient(
+            self.weight, self.c_amg.re, l0, d, self.lap_kind)[0])
+        self.turbulence = cfg["turbulence"]
+        self.smagorinsky = cfg["smagorinsky"]
+        self.nu_t = np.zeros(state.n) if self.turbulence != "none" else None
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"],
@@ -132,7 +142,10 @@ class Model:
         if not nl.needs_rebuild(self.state.x):
             return False
         if reorder:
-            self.state = self.state.take(nl.cell_order(self.state.x))
+            order = nl.cell_order(self.state.x)
+            self.state = self.state.take(order)
+            if self.nu_t is not None:
+                self.nu_t = self.nu_t[order]
             self._fluid_rows = None
         nl.build(self.state.x)
         return True
@@ -150,11 +163,18 @@ class Model:
             leaving |= o.leaving(self.state)
         k = int(leaving.sum())
         if k:
-            self.state = self.state.take(np.flatnonzero(~leaving))
+            keep = np.flatnonzero(~leaving)
+            self.state = self.state.take(keep)
+            if self.nu_t is not None:
+                self.nu_t = self.nu_t[keep]
             self.neighbors.invalidate()
             self._fluid_rows = None
             self.removed += k
         return k
+
+    def output_fields(self) -> dict:
+        """Per-particle fields written to output frames beside x, u, p, kind and id."""
+        return {} if self.nu_t is None else {"nu_t": self.nu_t}
 
     # -- restart -------------------------------------------------------------------------
     def checkpoint_state(self) -> dict:
@@ -168,6 +188,8 @@ class Model:
         """Continue from a checkpoint: the particle ``state`` and ``checkpoint_state()``."""
         self.state = state
         self._fluid_rows = None
+        if self.nu_t is not None:
+            self.nu_t = np.zeros(state.n)      # recomputed at the start of every step
         self.removed = int(saved.get("removed", 0))
         x_ref = saved.get("neighbor_x_ref")
         if x_ref is not None and x_ref.shape == state.x.shape:

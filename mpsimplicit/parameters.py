@@ -128,7 +128,7 @@ def _number(value, strict):
 
 P = Parameter
 WEIGHT_NAMES = ("koshizuka", "shakibaeinia_jin")
-SOURCE_NAMES = ("koshizuka_oka", "tanaka_masunaga")
+SOURCE_NAMES = ("koshizuka_oka", "tanaka_masunaga", "khayyer_gotoh")
 
 #: Solver parameters shared by every case (a case may change their defaults).
 SOLVER = [
@@ -148,6 +148,23 @@ SOLVER = [
     P("re_gradient", "float", 3.0, "l0", "radius of the pressure gradient", 1.0, low_open=True),
     P("re_laplacian", "float", 4.0, "l0", "radius of the Laplacian (viscosity and PPE)", 1.0,
       low_open=True),
+    P("scheme", "str", "default", "-",
+      "operator set: default (the validated defaults below), standard (Koshizuka & Oka "
+      "1996 operators) or accurate (corrected gradient, higher-order Laplacian); a preset "
+      "fills the keys a case file or --set does not give (docs/operators.md)",
+      choices=("default", "standard", "accurate")),
+    P("gradient", "str", "koshizuka", "-",
+      "pressure gradient: koshizuka (minimum pressure), corrected (matrix L_i, seed Eq. "
+      "6.15) or symmetric (momentum conserving, after Khayyer & Gotoh 2008)",
+      choices=("koshizuka", "corrected", "symmetric")),
+    P("laplacian", "str", "koshizuka", "-",
+      "Laplacian (viscosity and PPE): koshizuka (weight kernel) or khayyer_gotoh "
+      "(higher-order, 2010; normalised on the lattice)",
+      choices=("koshizuka", "khayyer_gotoh")),
+    P("turbulence", "str", "none", "-",
+      "turbulence closure: none or sps (SPS-LES, Gotoh et al. 2001)",
+      choices=("none", "sps")),
+    P("smagorinsky", "float", 0.15, "-", "SPS model constant Cs in nu_t = (Cs l0)^2 |S|", 0.0),
     P("pressure", "str", "implicit", "-",
       "pressure model: implicit (PPE, semi-implicit MPS) or weakly_compressible (Tait EOS)",
       choices=("implicit", "weakly_compressible")),
@@ -233,7 +250,9 @@ _GROUP_OF = {
     "l0": "geometry",
     "rho": "fluid", "nu": "fluid", "body_force": "fluid", "wall_velocity": "fluid",
     "weight": "operators", "re_density": "operators", "re_gradient": "operators",
-    "re_laplacian": "operators", "skin": "operators",
+    "re_laplacian": "operators", "skin": "operators", "scheme": "operators",
+    "gradient": "operators", "laplacian": "operators",
+    "turbulence": "fluid", "smagorinsky": "fluid",
     "collision_distance": "collisions", "restitution": "collisions",
     "shifting": "collisions", "shifting_coefficient": "collisions",
     "shifting_surface": "collisions",
@@ -250,14 +269,35 @@ def table(params) -> dict:
     return {p.name: p for p in params}
 
 
+#: Operator presets (``scheme``): the values a preset gives to keys the user leaves unset.
+#: ``standard`` is the plain method of Koshizuka & Oka (1996) (operators and radii) with the
+#: mixed source: their density source alone blew up in every dam break tried (docs/
+#: operators.md); ``accurate`` the corrected gradient (seed Eq. 6.15) with the higher-order
+#: Laplacian of Khayyer & Gotoh (2010), the quietest pressure of the combinations measured
+#: in the still tank (docs/operators.md).
+PRESETS = {
+    "default": {},
+    "standard": {"gradient": "koshizuka", "laplacian": "koshizuka",
+                 "source": "tanaka_masunaga", "re_density": 2.1, "re_gradient": 2.1,
+                 "re_laplacian": 4.0, "shifting": "none"},
+    "accurate": {"gradient": "corrected", "laplacian": "khayyer_gotoh",
+                 "source": "tanaka_masunaga"},
+}
+
+
 def validate(params, overrides: dict, defaults: dict | None = None) -> dict:
     """Merge ``overrides`` into the defaults and check every value.
 
-    ``defaults`` (a case's changes to the solver defaults) are applied first.
+    ``defaults`` (a case's changes to the solver defaults) are applied first, then the
+    preset named by ``scheme`` (:data:`PRESETS`), then ``overrides``.
     """
     tab = table(params)
     config = {p.name: p.default for p in params}
-    for source in (defaults or {}), overrides:
+    preset = {}
+    if "scheme" in tab:
+        scheme = overrides.get("scheme", (defaults or {}).get("scheme", tab["scheme"].default))
+        preset = PRESETS[tab["scheme"].parse(scheme)]
+    for source in (defaults or {}), preset, overrides:
         for key, value in source.items():
             if key not in tab:
                 close = difflib.get_close_matches(str(key), list(tab), n=3, cutoff=0.6)

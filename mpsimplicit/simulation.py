@@ -177,7 +177,8 @@ class Simulation:
             else:
                 writer = HDF5Writer(self.path, self.config, self.case, self.model.state.dim,
                                     __version__, probes=self.probes)
-                writer.frame(self.steps, self.time, self.model.state)
+                writer.frame(self.steps, self.time, self.model.state,
+                             self.model.output_fields())
         self.writer = writer
         if self._resume is None and not self.probes.empty:
             self._sample_probes()
@@ -215,7 +216,8 @@ class Simulation:
                                n_unknowns=info.n_unknowns, n_surface=info.n_surface,
                                n_particles=self.model.state.n, removed=info.n_removed)
                     if self.time >= self.next_output - 1e-12 or self.time >= self.t_end - 1e-12:
-                        writer.frame(self.steps, self.time, self.model.state)
+                        writer.frame(self.steps, self.time, self.model.state,
+                             self.model.output_fields())
                         self.next_output = _advance(self.next_output, self.output_interval,
                                                     self.time)
                         self._log_frame(log, frame_stats, time.perf_counter() - t0)
@@ -244,7 +246,8 @@ class Simulation:
             status = f"blow-up: {err}"
             log.error("%s", err)
             if writer is not None:
-                writer.frame(self.steps, self.time, self.model.state)
+                writer.frame(self.steps, self.time, self.model.state,
+                             self.model.output_fields())
             raise
         except RunInterrupted:
             raise

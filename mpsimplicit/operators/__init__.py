@@ -64,13 +64,51 @@ def density_and_count(g: Geometry, weight: WeightFunction, re: float, rows=None)
     return n_out, c_out
 
 
+#: Gradient variants: name -> reference. ``minimum=True`` asks for the repulsive pressure
+#: form (Koshizuka & Oka's ``phi_hat_i = min(phi_i, min_j phi_j)``).
+GRADIENTS = {
+    "koshizuka": "Koshizuka & Oka (1996), Nucl. Sci. Eng. 123:421-434: "
+                 "(d/n0) sum (phi_j - phi_hat_i) r_ij w_ij / r^2",
+    "symmetric": "momentum-conserving pair form after Khayyer & Gotoh (2008), Coast. Eng. "
+                 "J. 50:179-207: (d/n0) sum (phi_i + phi_j) r_ij w_ij / r^2 (no phi_hat: "
+                 "the printed CMPS form with (phi_hat_i + phi_hat_j) subtracted cancels the "
+                 "gradient of a linear field, docs/operators.md)",
+    "corrected": "seed Eq. 6.15, after Bonet & Lok (1999), Comput. Methods Appl. Mech. Eng. "
+                 "180:97-115: L_i (d/n0) sum (phi_j - phi_hat_i) r_ij w_ij / r^2, "
+                 "L_i = [(d/n0) sum w_ij r_ij (x) r_ij / r^2]^-1, exact for linear fields",
+}
+#: below this determinant of the corrected gradient's moment matrix (1 on the ideal
+#: lattice) the neighbourhood is too one-sided (free surface, spray): ``L_i = I`` there
+MIN_MOMENT_DET = 0.3
+
+
 def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows=None,
-             minimum: bool = False, out=None) -> np.ndarray:
-    """MPS gradient of the scalar ``phi`` (N,) -> (N, d)."""
+             minimum: bool = False, out=None, variant: str = "koshizuka") -> np.ndarray:
+    """MPS gradient of the scalar ``phi`` (N,) -> (N, d), variant from :data:`GRADIENTS`."""
     n, d = g.x.shape
     out = np.zeros((n, d)) if out is None else out
-    _jit.gradient(_rows(rows, n), g.x, np.asarray(phi, float), g.indptr, g.indices, g.period,
-                  c.re, weight.code, d / c.n0, bool(minimum), out)
+    rows = _rows(rows, n)
+    phi = np.asarray(phi, float)
+    if variant == "koshizuka":
+        _jit.gradient(rows, g.x, phi, g.indptr, g.indices, g.period, c.re, weight.code,
+                      d / c.n0, bool(minimum), out)
+    elif variant == "corrected":
+        _jit.gradient_corrected(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
+                                weight.code, d / c.n0, bool(minimum), MIN_MOMENT_DET, out)
+    elif variant == "symmetric":
+        _jit.gradient_symmetric(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
+                                weight.code, d / c.n0, out)
+    else:
+        raise ValueError(f"unknown gradient {variant!r}; choose one of {sorted(GRADIENTS)}")
+    return out
+
+
+def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, rows=None):
+    """``|S| = sqrt(2 S:S)`` (N,) from the corrected gradient of ``u`` (N, d)."""
+    n, d = g.x.shape
+    out = np.zeros(n)
+    _jit.strain_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
+                     g.period, c.re, weight.code, d / c.n0, MIN_MOMENT_DET, out)
     return out
 
 
@@ -83,17 +121,41 @@ def divergence(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, rows
     return out
 
 
+def density_rate(g: Geometry, u, weight: WeightFunction, re: float, rows=None):
+    """``Dn/Dt = sum_j w'(r_ij) (r_ij . (u_j - u_i)) / r_ij`` (N,) (Khayyer & Gotoh 2009)."""
+    n = g.x.shape[0]
+    out = np.zeros(n)
+    _jit.density_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
+                      g.period, re, weight.code, out)
+    return out
+
+
 def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=None,
-              out=None) -> np.ndarray:
-    """MPS Laplacian of ``f``: (N,) -> (N,) or (N, m) -> (N, m)."""
+              out=None, kind: int = 0, coef: float | None = None, mu=None) -> np.ndarray:
+    """MPS Laplacian of ``f``: (N,) -> (N,) or (N, m) -> (N, m).
+
+    ``kind``: kernel code of a variant in :data:`mpsimplicit.weights.LAPLACIANS` (0: the
+    weight, Koshizuka et al. 1995), with its lattice coefficient ``coef`` (default
+    ``2d/(lambda n0)``, right for kind 0 only). ``mu`` (N,): variable coefficient, the pair
+    term is weighted by the harmonic mean ``2 mu_i mu_j / (mu_i + mu_j)``.
+    """
     f = np.asarray(f, dtype=float)
     n, d = g.x.shape
     f2 = f.reshape(n, -1)
     res = np.zeros_like(f2) if out is None else out.reshape(n, -1)
-    _jit.laplacian(_rows(rows, n), g.x, np.ascontiguousarray(f2), g.indptr, g.indices,
-                   g.period, c.re, weight.code, 2.0 * d / (c.lam * c.n0), res)
+    if coef is None:
+        if kind != 0:
+            raise ValueError("a Laplacian variant needs its lattice coefficient "
+                             "(weights.laplacian_coefficient)")
+        coef = 2.0 * d / (c.lam * c.n0)
+    args = (g.indptr, g.indices, g.period, c.re, weight.code, int(kind), float(coef), res)
+    if mu is None:
+        _jit.laplacian(_rows(rows, n), g.x, np.ascontiguousarray(f2), *args)
+    else:
+        _jit.laplacian_variable(_rows(rows, n), g.x, np.ascontiguousarray(f2),
+                                np.asarray(mu, float), *args)
     return res.reshape(f.shape)
 
 
-__all__ = ["Geometry", "number_density", "neighbor_count", "density_and_count", "gradient",
-           "divergence", "laplacian"]
+__all__ = ["Geometry", "GRADIENTS", "number_density", "neighbor_count", "density_and_count",
+           "gradient", "strain_rate", "divergence", "density_rate", "laplacian"]

@@ -8,7 +8,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import disp, dist2
-from ..weights._jit import R_GUARD, weight
+from ..weights._jit import R_GUARD, laplacian_kernel, weight, weight_derivative
 
 
 @njit(cache=True, parallel=True)
@@ -123,8 +123,9 @@ def divergence(rows, x, u, indptr, indices, period, re, wkind, coef, out):
 
 
 @njit(cache=True, parallel=True)
-def laplacian(rows, x, f, indptr, indices, period, re, wkind, coef, out):
-    """``(2d/(lambda n0)) sum_j (f_j - f_i) w_ij`` for each column of ``f`` (N, m)."""
+def laplacian(rows, x, f, indptr, indices, period, re, wkind, lkind, coef, out):
+    """``coef sum_j (f_j - f_i) K(r_ij)`` for each column of ``f`` (N, m); ``K`` is the
+    weight (``lkind = 0``, ``coef = 2d/(lambda n0)``) or the higher-order kernel."""
     m = f.shape[1]
     re2 = re * re
     for r in prange(rows.size):
@@ -136,8 +137,210 @@ def laplacian(rows, x, f, indptr, indices, period, re, wkind, coef, out):
             r2 = dist2(x, i, j, period)
             if r2 >= re2:
                 continue
-            w = weight(np.sqrt(r2), re, wkind)
+            w = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
             for c in range(m):
                 out[i, c] += (f[j, c] - f[i, c]) * w
         for c in range(m):
             out[i, c] *= coef
+
+
+@njit(cache=True, parallel=True)
+def laplacian_variable(rows, x, f, mu, indptr, indices, period, re, wkind, lkind, coef, out):
+    """``coef sum_j mu_ij (f_j - f_i) K(r_ij)`` with the harmonic mean
+    ``mu_ij = 2 mu_i mu_j / (mu_i + mu_j)`` (zero when either is zero)."""
+    m = f.shape[1]
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        for c in range(m):
+            out[i, c] = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            s = mu[i] + mu[j]
+            mij = 2.0 * mu[i] * mu[j] / s if s > 0.0 else 0.0
+            w = mij * laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            for c in range(m):
+                out[i, c] += (f[j, c] - f[i, c]) * w
+        for c in range(m):
+            out[i, c] *= coef
+
+
+@njit(cache=True, parallel=True)
+def gradient_symmetric(rows, x, phi, indptr, indices, period, re, wkind, coef, out):
+    """``(d/n0) sum_j (phi_i + phi_j) r_ij w_ij / r^2``: the pair terms are antisymmetric
+    (pressure forces conserve momentum, the aim of Khayyer & Gotoh 2008), the gradient of a
+    linear field is exact on the ideal lattice, and for ``phi >= 0`` the ``phi_i`` part is
+    repulsive."""
+    d = x.shape[1]
+    re2 = re * re
+    rmin2 = (R_GUARD * re) ** 2
+    for r in prange(rows.size):
+        i = rows[r]
+        for k in range(d):
+            out[i, k] = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            f = (phi[i] + phi[j]) * weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+            for k in range(d):
+                out[i, k] += f * disp(x, i, j, k, period)
+        for k in range(d):
+            out[i, k] *= coef
+
+
+@njit(cache=True, inline="always")
+def _invert_small(a, inv, d):
+    """Inverse of the d x d matrix ``a`` (d <= 3) into ``inv``; returns the determinant."""
+    if d == 1:
+        det = a[0, 0]
+        if det != 0.0:
+            inv[0, 0] = 1.0 / det
+        return det
+    if d == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+        if det != 0.0:
+            inv[0, 0] = a[1, 1] / det
+            inv[1, 1] = a[0, 0] / det
+            inv[0, 1] = -a[0, 1] / det
+            inv[1, 0] = -a[1, 0] / det
+        return det
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+    if det != 0.0:
+        inv[0, 0] = c00 / det
+        inv[1, 0] = c01 / det
+        inv[2, 0] = c02 / det
+        inv[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) / det
+        inv[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) / det
+        inv[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) / det
+        inv[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) / det
+        inv[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) / det
+        inv[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) / det
+    return det
+
+
+@njit(cache=True, parallel=True)
+def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min,
+                       min_det, out):
+    """Corrected gradient (seed Eq. 6.15, after Bonet & Lok 1999):
+    ``(d/n0) sum_j (phi_j - phi_hat_i) L_i r_ij w_ij / r^2`` with
+    ``L_i = [(d/n0) sum_j w_ij r_ij (x) r_ij / r^2]^-1``, exact for linear fields when
+    ``phi_hat_i = phi_i``. Where ``det`` of the bracket falls below ``min_det`` (1 on the
+    ideal lattice; a truncated neighbourhood at the free surface) ``L_i = I``."""
+    d = x.shape[1]
+    re2 = re * re
+    rmin2 = (R_GUARD * re) ** 2
+    for r in prange(rows.size):
+        i = rows[r]
+        a = np.zeros((d, d))
+        inv = np.zeros((d, d))
+        g = np.zeros(d)
+        e = np.zeros(d)
+        ref = phi[i]
+        if use_min:
+            for q in range(indptr[i], indptr[i + 1]):
+                j = indices[q]
+                if phi[j] < ref and dist2(x, i, j, period) < re2:
+                    ref = phi[j]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+            for k in range(d):
+                e[k] = disp(x, i, j, k, period)
+            for k in range(d):
+                g[k] += (phi[j] - ref) * f * e[k]
+                for l in range(d):
+                    a[k, l] += f * e[k] * e[l]
+        for k in range(d):
+            for l in range(d):
+                a[k, l] *= coef
+        det = _invert_small(a, inv, d)
+        if det < min_det:
+            for k in range(d):
+                out[i, k] = coef * g[k]
+        else:
+            for k in range(d):
+                s = 0.0
+                for l in range(d):
+                    s += inv[k, l] * g[l]
+                out[i, k] = coef * s
+
+
+@njit(cache=True, parallel=True)
+def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out):
+    """``|S| = sqrt(2 S:S)``, ``S = (grad u + grad u^T)/2`` from the corrected gradient of
+    each velocity component (``L_i = I`` where ``det < min_det``), for the SPS model."""
+    d = x.shape[1]
+    re2 = re * re
+    rmin2 = (R_GUARD * re) ** 2
+    for r in prange(rows.size):
+        i = rows[r]
+        a = np.zeros((d, d))
+        inv = np.zeros((d, d))
+        g = np.zeros((d, d))       # g[c, k] = sum (u_jc - u_ic) f e_k
+        e = np.zeros(d)
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+            for k in range(d):
+                e[k] = disp(x, i, j, k, period)
+            for k in range(d):
+                for l in range(d):
+                    a[k, l] += f * e[k] * e[l]
+                for c in range(d):
+                    g[c, k] += (u[j, c] - u[i, c]) * f * e[k]
+        for k in range(d):
+            for l in range(d):
+                a[k, l] *= coef
+        det = _invert_small(a, inv, d)
+        if det < min_det:
+            for k in range(d):
+                for l in range(d):
+                    inv[k, l] = 1.0 if k == l else 0.0
+        s2 = 0.0
+        for c in range(d):
+            for k in range(d):
+                gck = 0.0
+                gkc = 0.0
+                for l in range(d):
+                    gck += inv[k, l] * g[c, l]
+                    gkc += inv[c, l] * g[k, l]
+                sck = 0.5 * coef * (gck + gkc)
+                s2 += sck * sck
+        out[i] = np.sqrt(2.0 * s2)
+
+
+@njit(cache=True, parallel=True)
+def density_rate(rows, x, u, indptr, indices, period, re, wkind, out):
+    """``Dn_i/Dt = sum_j w'(r_ij) (r_ij . u_ij) / r_ij`` (``u_ij = u_j - u_i``), the time
+    derivative of the number density (Khayyer & Gotoh 2009)."""
+    d = x.shape[1]
+    re2 = re * re
+    rmin = R_GUARD * re
+    for r in prange(rows.size):
+        i = rows[r]
+        s = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            rr = np.sqrt(r2)
+            dot = 0.0
+            for k in range(d):
+                dot += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
+            s += weight_derivative(rr, re, wkind) * dot / max(rr, rmin)
+        out[i] = s

@@ -3,7 +3,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import disp, dist2
-from ..weights._jit import weight
+from ..weights._jit import laplacian_kernel, weight
 
 
 @njit(cache=True, parallel=True)
@@ -83,12 +83,14 @@ def _wall_plane(x, j, point, normal):
 
 
 @njit(cache=True, parallel=True)
-def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, coef, point,
-                    normal, d_min, out):
-    """``coef sum_j (u_j - u_i) w_ij`` with the wall velocity of Morris, Fox & Zhu (1997):
-    a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for fluid
-    particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i`` (fixed
-    wall), the linear extension through zero at the wall surface. ``d_i >= d_min``."""
+def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind, coef, point,
+                    normal, d_min, mu, variable, out):
+    """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
+    (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
+    fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
+    (fixed wall), the linear extension through zero at the wall surface. ``d_i >= d_min``.
+    ``K`` is the Laplacian kernel ``lkind``; ``mu_ij = 1`` unless ``variable``, then the
+    harmonic mean of ``mu`` between fluid particles and ``mu_i`` across the wall."""
     m = u.shape[1]
     re2 = re * re
     for r in prange(rows.size):
@@ -100,10 +102,16 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, coef, 
             r2 = dist2(x, i, j, period)
             if r2 >= re2:
                 continue
-            w = weight(np.sqrt(r2), re, wkind)
+            w = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
             k = -1
             if kind[j] != 0:
                 k, dj = _wall_plane(x, j, point, normal)
+            if variable:
+                if k < 0:
+                    sm = mu[i] + mu[j]
+                    w *= 2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0
+                else:
+                    w *= mu[i]
             if k < 0:
                 for c in range(m):
                     out[i, c] += (u[j, c] - u[i, c]) * w

@@ -17,7 +17,7 @@ from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
 from ..particles import DUMMY
-from ..physics import collision, shifting, viscosity
+from ..physics import collision, shifting, turbulence, viscosity
 from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
 from ..pressure.implicit.solver import SolveResult
 from ..pressure.weakly_compressible import tait
@@ -85,11 +85,19 @@ def number_density(model):
 def explicit_acceleration(model, fluid):
     """Viscosity plus body force for the fluid particles (N, d)."""
     acc = np.zeros_like(model.state.u)
-    if model.nu > 0:
-        viscosity.acceleration(model.geometry(), model.state.u, model.nu, model.weight,
+    nu = model.nu
+    if model.turbulence == "sps":
+        model.nu_t[:] = 0.0
+        turbulence.sps_viscosity(model.geometry(), model.state.u, model.weight,
+                                 model.c_gradient, model.l0, model.smagorinsky, fluid,
+                                 model.nu_t)
+        nu = model.nu + model.nu_t
+    if model.nu > 0 or model.turbulence != "none":
+        viscosity.acceleration(model.geometry(), model.state.u, nu, model.weight,
                                model.c_laplacian, fluid, acc, kind=model.state.kind,
                                walls=model.walls, wall_velocity=model.wall_velocity,
-                               d_min=0.5 * model.l0)
+                               d_min=0.5 * model.l0, lap_kind=model.lap_kind,
+                               lap_coef=model.lap_coef)
     acc[fluid] += model.body_force
     return acc
 
@@ -113,15 +121,20 @@ def pressure_system(model, n_star, n_old, surface, dt):
     s = model.state
     shift = model.rho * model.compressibility / dt**2
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
-                      shift)
+                      shift, kind_lap=model.lap_kind, coef=model.lap_coef)
     if model.c_amg is not None:
         # assembled only when the solver builds a new hierarchy
         system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,
-                                                   model.weight, model.c_amg, shift).A
-    func, needs_div = SOURCES[model.source]
-    div_u = (ops.divergence(model.geometry(), s.u, model.weight, model.c_gradient,
-                            rows=system.rows) if needs_div else None)
-    src = func(SourceInputs(n_star, model.c_density.n0, n_old, div_u, model.rho, dt),
+                                                   model.weight, model.c_amg, shift,
+                                                   kind_lap=model.lap_kind,
+                                                   coef=model.amg_lap_coef).A
+    func, needs = SOURCES[model.source]
+    g = model.geometry()
+    div_u = (ops.divergence(g, s.u, model.weight, model.c_gradient, rows=system.rows)
+             if needs == "div_u" else None)
+    dn_dt = (ops.density_rate(g, s.u, model.weight, model.c_density.re, rows=system.rows)
+             if needs == "dn_dt" else None)
+    src = func(SourceInputs(n_star, model.c_density.n0, n_old, div_u, model.rho, dt, dn_dt),
                model.source_gamma)
     return system, src[system.rows]
 
@@ -161,7 +174,7 @@ def correct(model, dt, fluid, u_star):
     """``u = u* - (dt/rho) grad p`` (minimum-pressure gradient), ``x += dt (u - u*)``."""
     s = model.state
     grad = ops.gradient(model.geometry(), s.p, model.weight, model.c_gradient, rows=fluid,
-                        minimum=True)
+                        minimum=True, variant=model.gradient)
     s.u[fluid] -= (dt / model.rho) * grad[fluid]
     s.x[fluid] += dt * (s.u[fluid] - u_star[fluid])
 

@@ -89,3 +89,37 @@ def lattice_constants(weight: WeightFunction, re: float, l0: float, dim: int) ->
     n0 = float(w.sum())
     lam = float((r**2 * w).sum() / n0)
     return LatticeConstants(re=re, n0=n0, lam=lam, count=int(np.count_nonzero(r < re)))
+
+
+#: Laplacian variants: name -> (kernel code, reference)
+LAPLACIANS = {
+    "koshizuka": (_jit.LAP_WEIGHT,
+                  "Koshizuka, Tamako & Oka (1995): (2d/(lambda n0)) sum (phi_j - phi_i) w_ij"),
+    "khayyer_gotoh": (_jit.LAP_HIGHER_ORDER,
+                      "Khayyer & Gotoh (2010), Appl. Ocean Res. 32:124-131, higher-order "
+                      "Laplacian with the kernel w'' - w'/r"),
+}
+
+
+def laplacian_kernel(weight: WeightFunction, r, re, lkind: int) -> np.ndarray:
+    """The Laplacian kernel ``K(r)`` on arrays (NumPy, for setup and tests)."""
+    r = np.asarray(r, dtype=float)
+    return np.array([_jit.laplacian_kernel(float(v), float(re), weight.code, lkind)
+                     for v in r.ravel()]).reshape(r.shape)
+
+
+def laplacian_coefficient(weight: WeightFunction, re: float, l0: float, dim: int,
+                          lkind: int) -> tuple[float, float]:
+    """``(coef, published)``: the factor that makes ``coef sum_j (phi_j - phi_i) K_ij`` exact
+    for quadratic fields on the ideal lattice, ``2d / sum_j r_j^2 K(r_j)`` (for the weight
+    kernel this is ``2d/(lambda n0)``), and the ratio of the published normalisation to it
+    (1 for the weight kernel; ``(1/n0) / coef`` for Khayyer & Gotoh 2010, whose printed
+    ``1/n0`` is not consistent: METHOD.md)."""
+    pts = ideal_lattice(dim, int(np.ceil(re / l0)) + 1) * l0
+    r = np.linalg.norm(pts, axis=1)
+    k = laplacian_kernel(weight, r, re, lkind)
+    coef = 2.0 * dim / float((r**2 * k).sum())
+    if lkind == _jit.LAP_WEIGHT:
+        return coef, 1.0
+    n0 = float(weight(r, re).sum())
+    return coef, (1.0 / n0) / coef

@@ -2,7 +2,8 @@
 
 Row ``r`` belongs to particle ``rows[r]`` (an unknown: fluid or wall, not on the surface);
 ``unk[j]`` is the unknown index of particle ``j`` or -1. ``in_ppe[j]`` marks fluid and wall
-particles (dummies take no part). With ``a_ij = coef * w_ij`` the row reads
+particles (dummies take no part). With ``a_ij = coef * K_ij`` (``K`` the Laplacian kernel,
+the weight by default) the row reads
 ``(shift + sum_{j in ppe} a_ij) p_i - sum_{j unknown} a_ij p_j``: the assembled matrix is
 ``-lap`` (plus an optional compressibility shift), symmetric positive definite when every
 cluster touches a Dirichlet (surface) particle.
@@ -11,11 +12,11 @@ import numpy as np
 from numba import njit, prange
 
 from ...neighbors._jit import dist2
-from ...weights._jit import weight
+from ...weights._jit import laplacian_kernel
 
 
 @njit(cache=True, parallel=True)
-def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, coef, shift,
+def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, lkind, coef, shift,
               slot, a_indices, a_data, row_nnz):
     """One pass over the neighbour pairs: row ``r`` is written from ``slot[r]`` on (room for
     all its neighbours plus the diagonal), in column order, and its length goes to
@@ -33,7 +34,7 @@ def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, coef, sh
             r2 = dist2(x, i, j, period)
             if r2 >= re2:
                 continue
-            a = coef * weight(np.sqrt(r2), re, wkind)
+            a = coef * laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
             diag += a
             if unk[j] >= 0:
                 if diag_pos < 0 and j > i:

@@ -29,14 +29,17 @@ class PPESystem:
     hierarchy_matrix: sp.csr_matrix | Callable[[], sp.csr_matrix] | None = None
 
 
-def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0) -> PPESystem:
+def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
+             coef: float | None = None) -> PPESystem:
     """Build the PPE matrix for the non-surface fluid and wall particles.
 
     Parameters
     ----------
     x : (N, d) positions; neighbors : NeighborList valid for ``x``; kind : (N,) int8;
     surface : (N,) bool free-surface (Dirichlet) flags; weight, c : weight function and the
-    Laplacian's lattice constants; shift : extra diagonal (compressibility), 1/m^2.
+    Laplacian's lattice constants; shift : extra diagonal (compressibility), 1/m^2;
+    kind_lap, coef : Laplacian kernel variant (``weights.LAPLACIANS``) and its lattice
+    coefficient (default: the weight kernel, ``2d/(lambda n0)``).
     """
     in_ppe = kind != DUMMY
     is_unknown = in_ppe & ~surface
@@ -49,9 +52,11 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0) -> PPES
     s_indices = np.empty(slot[-1], dtype=np.int32)
     s_data = np.empty(slot[-1])
     row_nnz = np.empty(rows.size, dtype=np.int64)
-    coef = 2.0 * x.shape[1] / (c.lam * c.n0)
+    if coef is None:
+        coef = 2.0 * x.shape[1] / (c.lam * c.n0)
     _jit.fill_rows(rows, x, neighbors.indptr, neighbors.indices, unknown, in_ppe,
-                   neighbors.period, c.re, weight.code, coef, float(shift), slot,
+                   neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
+                   float(shift), slot,
                    s_indices, s_data, row_nnz)
     a_indptr = np.zeros(rows.size + 1, dtype=np.int32)
     np.cumsum(row_nnz, out=a_indptr[1:])

@@ -10,7 +10,8 @@ import numpy as np
 class SourceInputs:
     """What a source term may use: predicted number density ``n_star`` (N,), lattice
     ``n0``, the number density at the start of the step ``n_old`` (N,), the divergence of
-    the predicted velocity ``div_u`` (N,) (may be None when unused), ``rho``, ``dt``."""
+    the predicted velocity ``div_u`` (N,) (may be None when unused), ``rho``, ``dt``, and
+    the rate of change of the number density ``dn_dt`` (N,) (None when unused)."""
 
     n_star: np.ndarray
     n0: float
@@ -18,6 +19,7 @@ class SourceInputs:
     div_u: np.ndarray | None
     rho: float
     dt: float
+    dn_dt: np.ndarray | None = None
 
 
 def koshizuka_oka(s: SourceInputs, gamma: float = 0.0) -> np.ndarray:
@@ -40,8 +42,21 @@ def tanaka_masunaga(s: SourceInputs, gamma: float = 0.01) -> np.ndarray:
             + gamma * (s.rho / s.dt**2) * (s.n_old - s.n0) / s.n0)
 
 
-#: name -> (function, needs velocity divergence)
+def khayyer_gotoh(s: SourceInputs, gamma: float = 0.01) -> np.ndarray:
+    """Higher-order source, Khayyer & Gotoh (2009), Coast. Eng. 56:419-440:
+    ``lap p = -(1-gamma)(rho/(n0 dt)) Dn*/Dt - gamma (rho/dt^2)(n^k - n0)/n0`` with
+    ``Dn/Dt = sum_j w'(r_ij) (r_ij . u*_ij)/r_ij`` at the predicted state (for the
+    Koshizuka weight, ``w' = -re/r^2``: the published ``sum (re/r^3) r_ij . u_ij``). The
+    small density part (as in the mixed source) stops volume drift; ``gamma = 0`` is the
+    published form.
+    """
+    return ((1.0 - gamma) * (s.rho / (s.n0 * s.dt)) * s.dn_dt
+            + gamma * (s.rho / s.dt**2) * (s.n_old - s.n0) / s.n0)
+
+
+#: name -> (function, what it needs besides the number densities: "div_u", "dn_dt" or None)
 SOURCES = {
-    "koshizuka_oka": (koshizuka_oka, False),
-    "tanaka_masunaga": (tanaka_masunaga, True),
+    "koshizuka_oka": (koshizuka_oka, None),
+    "tanaka_masunaga": (tanaka_masunaga, "div_u"),
+    "khayyer_gotoh": (khayyer_gotoh, "dn_dt"),
 }
