@@ -4,7 +4,7 @@ Run by hand (never a timed test):
 
     python benchmarks/bench.py [--case NAME ...] [--variant implicit|weakly_compressible]
                                [--steps N] [--json FILE] [--time-to-solution T]
-                               [--cold-cache]
+                               [--cold-cache] [--set KEY=VALUE ...]
 
 Cases are fixed and deterministic (lattice initial conditions, no randomness):
 
@@ -68,10 +68,10 @@ def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
     }
 
 
-def run_steps(name: str, variant: str, steps: int, warmup: int) -> dict:
+def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None) -> dict:
     from mpsimplicit import cases
 
-    spec = dict(CASES[name])
+    spec = {**CASES[name], **(overrides or {})}
     case = spec.pop("case")
     model, _ = cases.build(case, pressure=variant, **spec)
     t0 = time.perf_counter()
@@ -94,13 +94,13 @@ def run_steps(name: str, variant: str, steps: int, warmup: int) -> dict:
                 model.neighbors.builds - builds0, model.solver.rebuilds - amg0, first)
 
 
-def run_to(name: str, variant: str, t_end: float) -> dict:
+def run_to(name: str, variant: str, t_end: float, overrides=None) -> dict:
     """Run ``name`` to simulated time ``t_end`` with output, as a user would."""
     import mpsimplicit
     from mpsimplicit import cases
     from mpsimplicit.simulation import Simulation
 
-    spec = dict(CASES[name])
+    spec = {**CASES[name], **(overrides or {})}
     case = spec.pop("case")
     model, config = cases.build(case, pressure=variant, t_end=t_end, **spec)
     # compile first: two steps of the same case at a 4x coarser spacing
@@ -162,17 +162,23 @@ def main(argv=None):
                     help="run each case to simulated time T s (with output) instead")
     ap.add_argument("--cold-cache", action="store_true",
                     help="compile into an empty Numba cache (measures compile time)")
+    ap.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                    help="change a case parameter (e.g. --set turbulence=sps)")
     ap.add_argument("--json", help="write the rows to this file")
     args = ap.parse_args(argv)
-    if args.cold_cache:
+    if args.cold_cache:        # before Numba is imported: it reads the variable then
         os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="numba-cold-")
+    from mpsimplicit.parameters import parse_assignments
+
+    overrides = parse_assignments(args.set)
     rows = []
     for name in args.case or DEFAULT_CASES:
         for variant in args.variant or ("implicit", "weakly_compressible"):
             if args.time_to_solution:
-                r = run_to(name, variant, args.time_to_solution)
+                r = run_to(name, variant, args.time_to_solution, overrides)
             else:
-                r = run_steps(name, variant, args.steps, args.warmup)
+                r = run_steps(name, variant, args.steps, args.warmup, overrides)
+            r["overrides"] = overrides
             rows.append(r)
             phases = ", ".join(f"{k} {1000 * v / r['steps']:.1f}"
                                for k, v in r["phases_s"].items())

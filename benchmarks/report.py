@@ -90,11 +90,12 @@ def plots(rows, out: Path):
     fig.savefig(out / "performance_scaling.png", dpi=110)
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(9, 4.5))
     labels, bottom = [], None
     steps = [r for r in rows if "time_to_solution_s" not in r]
     for r in steps:
-        labels.append(f"{r['case']}\n{'imp' if r['variant'] == 'implicit' else 'WC'}")
+        name = r["case"].replace("dam-break-", "dam ")
+        labels.append(f"{name}\n{'implicit' if r['variant'] == 'implicit' else 'WC'}")
     bottom = np.zeros(len(steps))
     for p in PHASES:
         vals = np.array([1000 * r["phases_s"].get(p, 0.0) / r["steps"] for r in steps])
@@ -103,7 +104,7 @@ def plots(rows, out: Path):
         share = vals / np.array([r["ms_per_step"] for r in steps])
         ax.bar(range(len(steps)), share, bottom=bottom, label=p)
         bottom += share
-    ax.set_xticks(range(len(steps)), labels, fontsize=7)
+    ax.set_xticks(range(len(steps)), labels, fontsize=7, rotation=30)
     ax.set_ylabel("share of the step")
     ax.legend(fontsize=7, ncol=2, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.tight_layout()

@@ -110,8 +110,13 @@ def template(name: str) -> str:
     groups: dict = {g: [] for g in GROUPS}
     for p in case.PARAMETERS + SOLVER:
         groups[p.group or "geometry"].append(p)
+    from .parameters import PRESETS
+
+    preset_keys = set().union(*PRESETS.values())
     lines = [f"# mpsimplicit case file: {summary(name)}",
              "# Every parameter is shown at its default; delete the ones you do not change.",
+             "# Keys commented out below are filled by `scheme` (a preset) unless you give "
+             "them.",
              "# Units are SI; radii are multiples of l0. Run with `mpsimplicit run FILE`.",
              "", f'case = "{name}"']
     for g, params in groups.items():
@@ -120,5 +125,6 @@ def template(name: str) -> str:
         lines += ["", f"[{g}]  # {GROUPS[g]}"]
         for p in params:
             lines.append(f"# {p.meaning} [{p.unit}]; {p.allowed()}")
-            lines.append(f"{p.name} = {_toml_value(defaults[p.name])}")
+            line = f"{p.name} = {_toml_value(defaults[p.name])}"
+            lines.append(f"# {line}" if p.name in preset_keys else line)
     return "\n".join(lines) + "\n"

@@ -77,6 +77,7 @@ class Model:
                       if 0 < ra < cfg["re_laplacian"] else None)
         self.pressure_model = cfg["pressure"]
         self.eos_gamma = cfg["eos_gamma"]
+        self.density_smoothing = cfg["density_smoothing"]
         self.sound_speed = None
         if self.pressure_model == "weakly_compressible":
             if cfg["sound_speed"] <= 0 and not velocity_scale:

@@ -149,7 +149,7 @@ SOLVER = [
     P("re_laplacian", "float", 4.0, "l0", "radius of the Laplacian (viscosity and PPE)", 1.0,
       low_open=True),
     P("scheme", "str", "default", "-",
-      "operator set: default (the validated defaults below), standard (Koshizuka & Oka "
+      "operator set: default (the package defaults, as validated), standard (Koshizuka & Oka "
       "1996 operators) or accurate (corrected gradient, higher-order Laplacian); a preset "
       "fills the keys a case file or --set does not give (docs/operators.md)",
       choices=("default", "standard", "accurate")),
@@ -170,6 +170,11 @@ SOLVER = [
       choices=("implicit", "weakly_compressible")),
     P("eos_gamma", "float", 7.0, "-", "Tait exponent gamma (weakly_compressible)", 0.0,
       low_open=True),
+    P("density_smoothing", "float", 0.0, "-",
+      "weakly compressible: weight a of the neighbour average in n* before the equation of "
+      "state, (1-a) n* + a n_bar (Koshizuka & Oka 1996, seed Sec. 7.2.3); 0: off. a = 1 "
+      "removes the short-wave restoring force (the still tank blew up); 0.3 measured",
+      0.0, 1.0, high_open=True),
     P("sound_speed", "float", 0.0, "m/s",
       "numerical sound speed c0 (weakly_compressible; 0: sound_speed_factor x the case's "
       "velocity scale)", 0.0),

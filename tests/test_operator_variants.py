@@ -190,3 +190,38 @@ def test_consistency_table_regression():
     for (op, v, f, jit, re), e in got.items():
         if f == "quadratic" and jit == 0.0:
             assert e < 1e-12, (op, v, re)
+
+
+def test_neighbor_average_keeps_linear_fields_and_skips_excluded():
+    w = get_weight("koshizuka")
+    x = lattice_points(2, 12)
+    g = ops.Geometry.of(x, neighbors_for(x, 2.1))
+    f = 3.0 + 0.5 * x[:, 0] - x[:, 1]
+    rows = interior(x, 3)
+    avg = ops.neighbor_average(g, f, w, 2.1)
+    assert np.allclose(avg[rows], f[rows], atol=1e-12)      # symmetric stencil
+    use = x[:, 0] < 5                                       # only the left part counts
+    avg = ops.neighbor_average(g, np.where(use, 1.0, 100.0), w, 2.1, use=use)
+    assert np.all(avg[x[:, 0] < 6.5] == 1.0)                # a used neighbour within 2.1
+    assert np.all(avg[x[:, 0] > 7.5] == 100.0)              # none: keeps its own value
+
+
+def test_wc_density_smoothing_blends_the_neighbour_average():
+    from mpsimplicit.particles import DUMMY
+    from mpsimplicit.pressure.weakly_compressible import tait
+    from mpsimplicit.time_integration import semi_implicit as si
+
+    m, _ = cases.build("hydrostatic", l0=0.03, pressure="weakly_compressible",
+                       density_smoothing=0.3)
+    m.update_neighbors()
+    s = m.state
+    rng = np.random.default_rng(5)
+    n = m.c_density.n0 * (1 + 0.01 * rng.standard_normal(s.n))
+    surface = np.zeros(s.n, dtype=bool)
+    si.state_equation_pressure(m, n, surface)
+    n_bar = ops.neighbor_average(m.geometry(), n, m.weight, m.c_density.re,
+                                 use=s.kind != DUMMY)
+    ref = np.maximum(tait(0.7 * n + 0.3 * n_bar, m.c_density.n0, m.rho, m.sound_speed,
+                          m.eos_gamma), 0.0)
+    fluid = s.kind == 0
+    assert np.allclose(s.p[fluid], ref[fluid], rtol=1e-12)

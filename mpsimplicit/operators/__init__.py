@@ -121,6 +121,18 @@ def divergence(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, rows
     return out
 
 
+def neighbor_average(g: Geometry, f, weight: WeightFunction, re: float, use=None, rows=None):
+    """``sum_j f_j w_ij / sum_j w_ij`` over the neighbours ``j != i`` (with ``use[j]`` when
+    given) within ``re`` (N,); rows without such neighbours keep ``f_i``."""
+    n = g.x.shape[0]
+    f = np.asarray(f, float)
+    out = f.copy()
+    use = np.ones(n, dtype=bool) if use is None else np.asarray(use, dtype=bool)
+    _jit.neighbor_average(_rows(rows, n), g.x, f, use, g.indptr, g.indices, g.period, re,
+                          weight.code, out)
+    return out
+
+
 def density_rate(g: Geometry, u, weight: WeightFunction, re: float, rows=None):
     """``Dn/Dt = sum_j w'(r_ij) (r_ij . (u_j - u_i)) / r_ij`` (N,) (Khayyer & Gotoh 2009)."""
     n = g.x.shape[0]
@@ -158,4 +170,5 @@ def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=
 
 
 __all__ = ["Geometry", "GRADIENTS", "number_density", "neighbor_count", "density_and_count",
-           "gradient", "strain_rate", "divergence", "density_rate", "laplacian"]
+           "gradient", "strain_rate", "divergence", "density_rate", "neighbor_average",
+           "laplacian"]

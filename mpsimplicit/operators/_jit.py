@@ -237,12 +237,18 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
+    # scratch per row, allocated once (an allocation per particle inside the parallel loop
+    # costs more than the arithmetic)
+    A = np.zeros((rows.size, d, d))
+    INV = np.zeros((rows.size, d, d))
+    G = np.zeros((rows.size, d))
+    E = np.zeros((rows.size, d))
     for r in prange(rows.size):
         i = rows[r]
-        a = np.zeros((d, d))
-        inv = np.zeros((d, d))
-        g = np.zeros(d)
-        e = np.zeros(d)
+        a = A[r]
+        inv = INV[r]
+        g = G[r]
+        e = E[r]
         ref = phi[i]
         if use_min:
             for q in range(indptr[i], indptr[i + 1]):
@@ -283,12 +289,16 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
+    A = np.zeros((rows.size, d, d))
+    INV = np.zeros((rows.size, d, d))
+    G = np.zeros((rows.size, d, d))
+    E = np.zeros((rows.size, d))
     for r in prange(rows.size):
         i = rows[r]
-        a = np.zeros((d, d))
-        inv = np.zeros((d, d))
-        g = np.zeros((d, d))       # g[c, k] = sum (u_jc - u_ic) f e_k
-        e = np.zeros(d)
+        a = A[r]
+        inv = INV[r]
+        g = G[r]                   # g[c, k] = sum (u_jc - u_ic) f e_k
+        e = E[r]
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             r2 = dist2(x, i, j, period)
@@ -344,3 +354,25 @@ def density_rate(rows, x, u, indptr, indices, period, re, wkind, out):
                 dot += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
             s += weight_derivative(rr, re, wkind) * dot / max(rr, rmin)
         out[i] = s
+
+
+@njit(cache=True, parallel=True)
+def neighbor_average(rows, x, f, use, indptr, indices, period, re, wkind, out):
+    """``sum_j f_j w_ij / sum_j w_ij`` over neighbours ``j != i`` with ``use[j]`` (``f_i``
+    where there are none): the smoothing of Koshizuka & Oka (1996), seed Sec. 7.2.3."""
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        s = 0.0
+        sw = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j, period)
+            if r2 >= re2:
+                continue
+            w = weight(np.sqrt(r2), re, wkind)
+            s += w * f[j]
+            sw += w
+        out[i] = s / sw if sw > 0.0 else f[i]

@@ -161,8 +161,15 @@ def solve_pressure(model, system, b):
 
 def state_equation_pressure(model, n_star, surface):
     """WC-MPS: Tait pressure for fluid and wall particles, zero on the surface, clipped
-    at zero, dummies copied from their wall particle."""
+    at zero, dummies copied from their wall particle. With ``density_smoothing = a > 0``
+    the number density is first blended with its neighbour average (Koshizuka & Oka 1996,
+    seed Sec. 7.2.3): ``(1 - a) n* + a n_bar``."""
     s = model.state
+    a = model.density_smoothing
+    if a > 0:
+        n_bar = ops.neighbor_average(model.geometry(), n_star, model.weight,
+                                     model.c_density.re, use=s.kind != DUMMY)
+        n_star = (1.0 - a) * n_star + a * n_bar
     p = tait(n_star, model.c_density.n0, model.rho, model.sound_speed, model.eos_gamma)
     p[surface | (s.kind == DUMMY)] = 0.0
     s.p[:] = np.maximum(p, 0.0)
