@@ -164,7 +164,7 @@ SOLVER = [
     P("turbulence", "str", "none", "-",
       "turbulence closure: none or sps (SPS-LES, Gotoh et al. 2001)",
       choices=("none", "sps")),
-    P("smagorinsky", "float", 0.15, "-", "SPS model constant Cs in nu_t = (Cs l0)^2 |S|", 0.0),
+    P("smagorinsky", "float", 0.15, "-", "SPS model constant Cs in nu_t = (Cs l0)^2 S, S = sqrt(2 S_ij S_ij)", 0.0),
     P("pressure", "str", "implicit", "-",
       "pressure model: implicit (PPE, semi-implicit MPS) or weakly_compressible (Tait EOS)",
       choices=("implicit", "weakly_compressible")),
