@@ -104,7 +104,7 @@ def run_to(name: str, variant: str, t_end: float, overrides=None) -> dict:
     case = spec.pop("case")
     model, config = cases.build(case, pressure=variant, t_end=t_end, **spec)
     # compile first: two steps of the same case at a 4x coarser spacing
-    warm, _ = cases.build(case, pressure=variant, **{**spec, "l0": 4 * spec["l0"]})
+    warm, _ = cases.build(case, pressure=variant, **{**spec, "l0": 4 * float(spec["l0"])})
     t0 = time.perf_counter()
     for _ in range(2):
         warm.step(warm.time_step())
