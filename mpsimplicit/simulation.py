@@ -217,7 +217,7 @@ class Simulation:
                                n_particles=self.model.state.n, removed=info.n_removed)
                     if self.time >= self.next_output - 1e-12 or self.time >= self.t_end - 1e-12:
                         writer.frame(self.steps, self.time, self.model.state,
-                             self.model.output_fields())
+                                     self.model.output_fields())
                         self.next_output = _advance(self.next_output, self.output_interval,
                                                     self.time)
                         self._log_frame(log, frame_stats, time.perf_counter() - t0)

@@ -160,12 +160,10 @@ def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=
             raise ValueError("a Laplacian variant needs its lattice coefficient "
                              "(weights.laplacian_coefficient)")
         coef = 2.0 * d / (c.lam * c.n0)
-    args = (g.indptr, g.indices, g.period, c.re, weight.code, int(kind), float(coef), res)
-    if mu is None:
-        _jit.laplacian(_rows(rows, n), g.x, np.ascontiguousarray(f2), *args)
-    else:
-        _jit.laplacian_variable(_rows(rows, n), g.x, np.ascontiguousarray(f2),
-                                np.asarray(mu, float), *args)
+    variable = mu is not None
+    mu = np.asarray(mu, float) if variable else np.zeros(1)
+    _jit.laplacian(_rows(rows, n), g.x, np.ascontiguousarray(f2), mu, variable, g.indptr,
+                   g.indices, g.period, c.re, weight.code, int(kind), float(coef), res)
     return res.reshape(f.shape)
 
 

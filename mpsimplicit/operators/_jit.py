@@ -123,9 +123,11 @@ def divergence(rows, x, u, indptr, indices, period, re, wkind, coef, out):
 
 
 @njit(cache=True, parallel=True)
-def laplacian(rows, x, f, indptr, indices, period, re, wkind, lkind, coef, out):
-    """``coef sum_j (f_j - f_i) K(r_ij)`` for each column of ``f`` (N, m); ``K`` is the
-    weight (``lkind = 0``, ``coef = 2d/(lambda n0)``) or the higher-order kernel."""
+def laplacian(rows, x, f, mu, variable, indptr, indices, period, re, wkind, lkind, coef, out):
+    """``coef sum_j mu_ij (f_j - f_i) K(r_ij)`` for each column of ``f`` (N, m); ``K`` is
+    the weight (``lkind = 0``, ``coef = 2d/(lambda n0)``) or the higher-order kernel.
+    ``mu_ij = 1`` unless ``variable``, then the harmonic mean
+    ``2 mu_i mu_j / (mu_i + mu_j)`` (zero when either is zero)."""
     m = f.shape[1]
     re2 = re * re
     for r in prange(rows.size):
@@ -138,30 +140,9 @@ def laplacian(rows, x, f, indptr, indices, period, re, wkind, lkind, coef, out):
             if r2 >= re2:
                 continue
             w = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
-            for c in range(m):
-                out[i, c] += (f[j, c] - f[i, c]) * w
-        for c in range(m):
-            out[i, c] *= coef
-
-
-@njit(cache=True, parallel=True)
-def laplacian_variable(rows, x, f, mu, indptr, indices, period, re, wkind, lkind, coef, out):
-    """``coef sum_j mu_ij (f_j - f_i) K(r_ij)`` with the harmonic mean
-    ``mu_ij = 2 mu_i mu_j / (mu_i + mu_j)`` (zero when either is zero)."""
-    m = f.shape[1]
-    re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        for c in range(m):
-            out[i, c] = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            s = mu[i] + mu[j]
-            mij = 2.0 * mu[i] * mu[j] / s if s > 0.0 else 0.0
-            w = mij * laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            if variable:
+                s = mu[i] + mu[j]
+                w *= 2.0 * mu[i] * mu[j] / s if s > 0.0 else 0.0
             for c in range(m):
                 out[i, c] += (f[j, c] - f[i, c]) * w
         for c in range(m):

@@ -81,7 +81,6 @@ class Hierarchy:
                                                   improve_candidates=None)
         finally:
             np.random.set_state(rng_state)
-        self.ml = ml
         self.levels = ml.levels
         for lvl in self.levels:
             lvl.A = sp.csr_matrix(lvl.A)
