@@ -109,6 +109,11 @@ class Model:
                             policy=cfg["amg_policy"],
                             rebuild_iterations=cfg["amg_rebuild_iterations"])
         self.wall_velocity = cfg["wall_velocity"]
+        self.wall_friction = cfg["wall_friction"]
+        if self.wall_friction != "laminar" and self.wall_velocity != "no_slip":
+            raise ConfigError(f"wall_friction = {self.wall_friction!r} needs wall_velocity = "
+                              f"'no_slip' (got {self.wall_velocity!r}): the wall function "
+                              "acts through the no-slip wall terms")
         self.shifting = cfg["shifting"]
         self.shifting_coefficient = cfg["shifting_coefficient"]
         self.shifting_surface = cfg["shifting_surface"]

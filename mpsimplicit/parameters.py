@@ -142,6 +142,10 @@ SOLVER = [
       "wall velocity in the viscous term: no_slip (Morris et al. 1997 mirror, zero at the "
       "wall surface) or zero (wall particles at rest, original MPS)",
       choices=("no_slip", "zero")),
+    P("wall_friction", "str", "laminar", "-",
+      "wall stress with no_slip walls: laminar (viscous stress of the resolved profile) or "
+      "log_law (smooth-wall law of the wall, Launder & Spalding 1974, for turbulent flows "
+      "whose wall layer the spacing does not resolve)", choices=("laminar", "log_law")),
     P("weight", "str", "koshizuka", "-", "weight function", choices=WEIGHT_NAMES),
     P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
       low_open=True),
@@ -254,6 +258,7 @@ GROUPS = {
 _GROUP_OF = {
     "l0": "geometry",
     "rho": "fluid", "nu": "fluid", "body_force": "fluid", "wall_velocity": "fluid",
+    "wall_friction": "fluid",
     "weight": "operators", "re_density": "operators", "re_gradient": "operators",
     "re_laplacian": "operators", "skin": "operators", "scheme": "operators",
     "gradient": "operators", "laplacian": "operators",

@@ -95,6 +95,70 @@ def test_no_slip_wall_velocity_extends_linear_shear():
     assert np.abs(out0[near]).max() > 0.1 * scale
 
 
+def test_log_law_wall_viscosity_meets_the_law_of_the_wall():
+    """Launder & Spalding wall function: in the log layer ``u_tau = sqrt(nu_w u_t / y)``
+    satisfies ``u_t / u_tau = ln(E y+) / kappa`` to 1e-10; in the viscous sublayer the wall
+    viscosity is ``nu`` itself; just above the switch it is within 1% of ``nu``."""
+    from mpsimplicit.physics._jit import E_SMOOTH, KAPPA, Y_PLUS_SUBLAYER, log_law_viscosity
+
+    nu = 1e-6
+    for ut, y in ((1.7, 0.0018), (0.5, 0.01), (3.0, 1e-3), (0.05, 0.02)):
+        nw = log_law_viscosity(ut, y, nu)
+        us = np.sqrt(nw * ut / y)
+        assert us * y / nu > Y_PLUS_SUBLAYER
+        assert abs(us / KAPPA * np.log(E_SMOOTH * y * us / nu) - ut) < 1e-10 * ut
+        assert nw > 2 * nu
+    assert log_law_viscosity(1e-5, 1e-4, nu) == nu            # y+ = 0.03
+    assert log_law_viscosity(0.0, 1e-3, nu) == nu
+    y = 1e-3                                                 # y+ = 11.6 laminar estimate
+    ut = (11.6 * nu / y) ** 2 * y / nu
+    assert nu <= log_law_viscosity(ut, y, nu) < 1.01 * nu
+
+
+def test_log_law_wall_friction_scales_the_wall_terms():
+    """``wall_friction = log_law``: over a flat bed in a uniform stream the viscous
+    acceleration comes from the wall terms alone, and it is the laminar one times
+    ``nu_w / nu`` of each particle (its own distance to the bed); at creeping speed it is
+    the laminar one."""
+    from mpsimplicit import cases
+    from mpsimplicit.physics import viscosity
+    from mpsimplicit.physics._jit import log_law_viscosity
+
+    model, _ = cases.build("hydrostatic", l0=0.01)
+    s = model.state
+    fluid = model.fluid_rows
+    model.update_neighbors()
+    xf = s.x[fluid]
+    rows = fluid[(np.abs(xf[:, 0] - 0.3) < 0.1) & (xf[:, 1] < 0.03)]
+    for speed in (1.0, 1e-6):
+        s.u[:] = 0.0
+        s.u[fluid, 0] = speed
+        acc = {}
+        for friction in ("laminar", "log_law"):
+            out = np.zeros_like(s.u)
+            viscosity.acceleration(model.geometry(), s.u, model.nu, model.weight,
+                                   model.c_laplacian, rows, out, kind=s.kind,
+                                   walls=model.walls, wall_velocity="no_slip",
+                                   d_min=0.5 * model.l0, wall_friction=friction)
+            acc[friction] = out[rows, 0]
+        assert np.all(acc["laminar"] < 0)
+        ratio = np.array([log_law_viscosity(speed, max(y, 0.5 * model.l0), model.nu)
+                          for y in s.x[rows, 1]]) / model.nu
+        assert np.allclose(acc["log_law"], acc["laminar"] * ratio, rtol=1e-12)
+        if speed == 1.0:
+            assert ratio.min() > 5
+        else:
+            assert np.all(ratio == 1.0)
+
+
+def test_log_law_needs_no_slip_walls():
+    from mpsimplicit import cases
+    from mpsimplicit.parameters import ConfigError
+
+    with pytest.raises(ConfigError, match="wall_friction"):
+        cases.build("hydrostatic", wall_friction="log_law", wall_velocity="zero")
+
+
 def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
     """Fickian shifting: on a lattice, a particle pushed 0.2 l0 off its site is moved back
     towards it (and its lattice neighbours barely move); surface-region particles stay."""

@@ -48,3 +48,24 @@ def test_chanson_reference():
     assert chanson(-1.01 * c * t, t, D, 0.0) == pytest.approx(D)
     assert chanson(2.01 * c * t, t, D, 0.0) == 0.0
     assert chanson(0.5, t, D, 0.01) > chanson(0.5, t, D, 0.0)
+
+
+def test_scheme_study_specs_and_roughness():
+    """``python -m validation.schemes``: a bare name is a preset, ``name:k=v`` sets
+    parameters; the probe roughness of a straight line is zero and of a sawtooth its
+    amplitude less the window mean."""
+    import numpy as np
+
+    from mpsimplicit.parameters import ConfigError
+    from validation.schemes import moving_average_rms, parse_spec
+
+    assert parse_spec("accurate") == ("accurate", {"scheme": "accurate"})
+    assert parse_spec("a-sps:scheme=accurate,turbulence=sps") == (
+        "a-sps", {"scheme": "accurate", "turbulence": "sps"})
+    with pytest.raises(ConfigError, match="key=value"):
+        parse_spec("x:turbulence")
+    t = np.arange(0, 1, 1e-3)
+    assert moving_average_rms(t, 3 * t + 1, 0.02, 0.2, 0.8) < 1e-12
+    saw = np.where(np.arange(t.size) % 2 == 0, 1.0, -1.0)
+    # 21 samples in each 20 ms window: the average is +-1/21, the residual 20/21
+    assert abs(moving_average_rms(t, saw, 0.02, 0.2, 0.8) - 20 / 21) < 1e-9

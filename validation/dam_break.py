@@ -6,7 +6,9 @@ furthest fluid particle with at least 3 fluid neighbours within 2 l0), for T <= 
 Martin & Moyce and the Koshizuka experiment; residual column height ``H = eta/(2a)`` at the
 back wall against ``tau = t sqrt(g/a)`` for tau <= 3 (Martin & Moyce). Metric: RRMSE at the
 reference points (simulation interpolated in time), and the largest relative error. No time
-shift.
+shift. The front is also compared, for information, with the original MPS computation of
+Koshizuka & Oka (1996) (a numerical result, not a measurement: it scores 0.127 against
+Martin & Moyce on the same measure).
 """
 from __future__ import annotations
 
@@ -38,6 +40,7 @@ def run(out, quick=False, variants=("implicit",)):
     mm_front = load_reference("martin_moyce_1952_n2_2_front.csv")
     mm_height = load_reference("martin_moyce_1952_n2_2_height.csv")
     exp_front = load_reference("koshizuka_1995_experiment_front.csv")
+    mps_front = load_reference("koshizuka_oka_1996_mps_front.csv")
     checks, curves = [], {}
     for variant in variants:
         for n in resolutions:
@@ -49,7 +52,8 @@ def run(out, quick=False, variants=("implicit",)):
             finest = n == resolutions[-1]
             lab = f"L/l0 = {n}"
             for key, ref, thr in (("front_rrmse_martin_moyce", mm_front, 0.10),
-                                  ("front_rrmse_koshizuka", exp_front, None)):
+                                  ("front_rrmse_koshizuka", exp_front, None),
+                                  ("front_rrmse_koshizuka_oka_mps", mps_front, None)):
                 sel = ref[:, 0] <= min(T_MAX, T.max())
                 sim = np.interp(ref[sel, 0], T, Z)
                 t_ = thr if finest else None
@@ -68,16 +72,18 @@ def run(out, quick=False, variants=("implicit",)):
                                 t_ is not None and variant == "implicit"))
             checks.append(Check(NAME, variant, lab, "height_max_error_martin_moyce",
                                 max_error(sim, mm_height[sel, 1], 1.0), None, False))
-    _plot(out, curves, mm_front, exp_front, mm_height)
+    _plot(out, curves, mm_front, exp_front, mm_height, mps_front)
     return checks
 
 
-def _plot(out, curves, mm_front, exp_front, mm_height):
+def _plot(out, curves, mm_front, exp_front, mm_height, mps_front):
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     a1.plot(mm_front[:, 0], mm_front[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
     a1.plot(exp_front[:, 0], exp_front[:, 1], "k^", ms=4, mfc="none",
             label="Koshizuka et al. 1995")
+    a1.plot(mps_front[:, 0], mps_front[:, 1], "k:", lw=1,
+            label="Koshizuka & Oka 1996 (MPS, numerical)")
     a2.plot(mm_height[:, 0], mm_height[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
     for (variant, n), (T, Z, tau, Hh) in curves.items():
         ls = "-" if variant == "implicit" else "--"

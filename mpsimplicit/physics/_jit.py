@@ -82,19 +82,52 @@ def _wall_plane(x, j, point, normal):
     return best, depth
 
 
+KAPPA = 0.41           # von Karman constant
+E_SMOOTH = 9.8         # log-law constant of a smooth wall
+Y_PLUS_SUBLAYER = 11.53  # where u+ = y+ meets u+ = ln(E y+) / kappa
+
+
+@njit(cache=True)
+def log_law_viscosity(ut, y, nu):
+    """Wall viscosity ``u_tau^2 y / u_t`` of the two-layer law of the wall (Launder &
+    Spalding 1974): ``u+ = y+`` up to ``y+ = 11.53``, ``u+ = ln(E y+) / kappa`` above it,
+    for tangential speed ``ut`` at distance ``y`` from a smooth wall; ``nu`` itself in the
+    viscous sublayer (there the wall stress is the laminar ``nu ut / y``)."""
+    if ut <= 0.0 or nu <= 0.0:
+        return nu
+    us = np.sqrt(nu * ut / y)
+    if us * y / nu <= Y_PLUS_SUBLAYER:
+        return nu
+    # Newton on g(us) = us ln(E y us / nu) / kappa - ut (convex, increasing here)
+    for _ in range(50):
+        lg = np.log(E_SMOOTH * y * us / nu)
+        step = (us * lg / KAPPA - ut) / ((lg + 1.0) / KAPPA)
+        us -= step
+        if abs(step) <= 1e-12 * us:
+            break
+    return max(nu, us * us * y / ut)
+
+
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind, coef, point,
-                    normal, d_min, mu, variable, out):
+                    normal, d_min, mu, variable, log_law, nu_mol, out):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
     (fixed wall), the linear extension through zero at the wall surface. ``d_i >= d_min``.
     ``K`` is the Laplacian kernel ``lkind``; ``mu_ij = 1`` unless ``variable``, then the
-    harmonic mean of ``mu`` between fluid particles and ``mu_i`` across the wall."""
+    harmonic mean of ``mu`` between fluid particles and ``mu_i`` across the wall. With
+    ``log_law`` (needs ``variable``) the coefficient across plane ``k`` is
+    ``max(mu_i, log_law_viscosity(|u_i,t|, d_i, nu_mol))``, once per row and plane."""
     m = u.shape[1]
     re2 = re * re
+    nplanes = point.shape[0]
+    wall_mu = np.empty((rows.size, max(nplanes, 1)))
     for r in prange(rows.size):
         i = rows[r]
+        wm = wall_mu[r]
+        for k in range(nplanes):
+            wm[k] = -1.0
         for c in range(m):
             out[i, c] = 0.0
         for q in range(indptr[i], indptr[i + 1]):
@@ -106,24 +139,35 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind,
             k = -1
             if kind[j] != 0:
                 k, dj = _wall_plane(x, j, point, normal)
-            if variable:
-                if k < 0:
+            if k < 0:
+                if variable:
                     sm = mu[i] + mu[j]
                     w *= 2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0
-                else:
-                    w *= mu[i]
-            if k < 0:
                 for c in range(m):
                     out[i, c] += (u[j, c] - u[i, c]) * w
-            else:
-                di = 0.0
-                for a in range(m):
-                    di += (x[i, a] - point[k, a]) * normal[k, a]
-                if di < d_min:
-                    di = d_min
-                f = -(1.0 + dj / di) * w
-                for c in range(m):
-                    out[i, c] += f * u[i, c]
+                continue
+            di = 0.0
+            for a in range(m):
+                di += (x[i, a] - point[k, a]) * normal[k, a]
+            if di < d_min:
+                di = d_min
+            if variable:
+                if log_law:
+                    if wm[k] < 0.0:
+                        un = 0.0
+                        for a in range(m):
+                            un += u[i, a] * normal[k, a]
+                        ut2 = 0.0
+                        for a in range(m):
+                            t = u[i, a] - un * normal[k, a]
+                            ut2 += t * t
+                        wm[k] = max(mu[i], log_law_viscosity(np.sqrt(ut2), di, nu_mol))
+                    w *= wm[k]
+                else:
+                    w *= mu[i]
+            f = -(1.0 + dj / di) * w
+            for c in range(m):
+                out[i, c] += f * u[i, c]
         for c in range(m):
             out[i, c] *= coef
 

@@ -97,7 +97,8 @@ def explicit_acceleration(model, fluid):
                                model.c_laplacian, fluid, acc, kind=model.state.kind,
                                walls=model.walls, wall_velocity=model.wall_velocity,
                                d_min=0.5 * model.l0, lap_kind=model.lap_kind,
-                               lap_coef=model.lap_coef)
+                               lap_coef=model.lap_coef, wall_friction=model.wall_friction,
+                               nu_molecular=model.nu)
     acc[fluid] += model.body_force
     return acc
 
