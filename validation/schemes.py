@@ -10,7 +10,12 @@ docs/operators.md, so that its tables can be regenerated:
   height RRMSE (the validation suite's measures, validation/dam_break.py) and the roughness
   of a wall pressure probe (downstream wall, 0.1 L above the bed, sampled every step):
   RMS of ``p`` minus its centred 20 ms moving average over 0.3-0.6 s, after the impact
-  (the run goes on to 0.6 s for it).
+  (the run goes on to 0.6 s for it);
+- ``sloshing``: the same dam break at ``L/l0 = N`` run on to 2 s, through the impact, the
+  plunging jet and the sloshing after it, where particles cluster: the nearest-neighbour
+  distance of the interior fluid particles (those with a full lattice count of neighbours
+  within ``re_density``; mean, standard deviation, minimum, in l0) and the spread of
+  ``n/n0`` over them, at 1 s and at 2 s; for particle shifting.
 
 A SPEC is ``name`` or ``name:key=value,key=value`` (e.g. ``accurate``,
 ``accurate-sps:scheme=accurate,turbulence=sps``); the keys are solver parameters. Writes
@@ -105,20 +110,56 @@ def dam_break(out: Path, overrides: dict, n: int) -> dict:
             "wall_s": wall, "steps": steps, "t_end": float(res.times[-1])}
 
 
+def interior_spacing(frame, cfg) -> dict:
+    """Nearest-neighbour distance [l0] of the interior fluid particles and their ``n/n0``
+    spread (mpsimplicit.compare.volume_spread's interior set)."""
+    from scipy.spatial import cKDTree
+
+    from mpsimplicit import operators as ops
+    from mpsimplicit.compare import volume_spread
+    from mpsimplicit.neighbors import NeighborList
+    from mpsimplicit.particles import DUMMY
+    from mpsimplicit.weights import get_weight, lattice_constants
+
+    l0, d = cfg["l0"], frame.x.shape[1]
+    w = get_weight(cfg["weight"])
+    c = lattice_constants(w, cfg["re_density"] * l0, l0, d)
+    nl = NeighborList(c.re, 0.0, np.zeros(d))
+    nl.build(frame.x)
+    count = ops.neighbor_count(ops.Geometry.of(frame.x, nl), c.re)
+    inner = np.flatnonzero((frame.kind == FLUID) & (count >= c.count))
+    pts = frame.x[frame.kind != DUMMY]
+    dist, _ = cKDTree(pts).query(frame.x[inner], k=2)
+    nn = dist[:, 1] / l0
+    return {"nn_mean": float(nn.mean()), "nn_std": float(nn.std()), "nn_min": float(nn.min()),
+            "n_spread": volume_spread(frame, cfg), "interior": int(inner.size)}
+
+
+def sloshing(out: Path, overrides: dict, n: int, t_end: float = 2.0) -> dict:
+    res, wall, steps = run_case("dam-break", out, "implicit", l0=A / n, t_end=t_end,
+                                output_interval=0.05, **overrides)
+    m = {"wall_s": wall, "steps": steps, "t_end": float(res.times[-1])}
+    for t in (1.0, t_end):
+        fr = res.at(t)
+        m.update({f"{k}_{t:g}s": v for k, v in interior_spacing(fr, res.config).items()})
+    return m
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m validation.schemes", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", required=True)
     p.add_argument("--config", action="append", default=None,
                    help="NAME or NAME:key=value,... (repeatable; default: the three presets)")
-    p.add_argument("--cases", default="tank,dam", help="comma-separated: tank, dam")
+    p.add_argument("--cases", default="tank,dam",
+                   help="comma-separated: tank, dam, sloshing")
     p.add_argument("--n", type=int, default=40, help="dam break resolution L/l0")
     args = p.parse_args(argv)
     specs = [parse_spec(s) for s in (args.config or ["standard", "default", "accurate"])]
     cases = args.cases.split(",")
-    bad = [c for c in cases if c not in ("tank", "dam")]
+    bad = [c for c in cases if c not in ("tank", "dam", "sloshing")]
     if bad:
-        p.error(f"unknown case(s) {bad}; choose from tank, dam")
+        p.error(f"unknown case(s) {bad}; choose from tank, dam, sloshing")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "schemes.json"
@@ -130,6 +171,9 @@ def main(argv=None) -> int:
             try:
                 if case == "tank":
                     m = tank_noise(out / f"{name}_tank", over)
+                elif case == "sloshing":
+                    m = sloshing(out / f"{name}_sloshing_L{args.n}", over, args.n)
+                    m["n"] = args.n
                 else:
                     m = dam_break(out / f"{name}_dam_L{args.n}", over, args.n)
                     m["n"] = args.n
@@ -143,7 +187,8 @@ def main(argv=None) -> int:
             print(json.dumps(m), flush=True)
     for r in rows:
         keys = [k for k in ("noise_mean", "noise_max", "front_rrmse", "height_rrmse",
-                            "front_rrmse_ko_mps",
+                            "front_rrmse_ko_mps", "nn_std_1s", "nn_min_1s", "nn_std_2s",
+                            "nn_min_2s", "n_spread_2s",
                             "probe_roughness_pa", "error") if k in r]
         print(r["name"], r["case"], r.get("n", ""),
               "  ".join(f"{k}={r[k]:.4g}" if isinstance(r[k], float) else f"{k}={r[k]}"
