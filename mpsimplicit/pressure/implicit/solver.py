@@ -58,8 +58,12 @@ class SolveResult:
 
 
 class Hierarchy:
-    """A pyamg smoothed-aggregation hierarchy applied as one V-cycle (symmetric
-    Gauss-Seidel pre- and post-smoothing, sparse LU on the coarsest level).
+    """A pyamg smoothed-aggregation hierarchy applied as one V-cycle: one forward
+    Gauss-Seidel sweep before the coarse correction, one backward sweep after it (the
+    transpose, so the cycle is a symmetric operator, as CG needs), sparse LU on the
+    coarsest level. pyamg's default, a symmetric sweep on each side, does twice the
+    smoothing work; on the 40k dam break's PPE it took the same 14 CG iterations, and the
+    solve took 57 ms against 44 ms with the single sweeps.
 
     Every level is stored as CSR: pyamg keeps coarse operators in BSR with 1x1 blocks,
     whose Gauss-Seidel kernel was measured 15x slower than the CSR one (a V-cycle at 36k
@@ -68,6 +72,8 @@ class Hierarchy:
     """
 
     SEED = 20260101
+    PRESMOOTHER = ("gauss_seidel", {"sweep": "forward"})
+    POSTSMOOTHER = ("gauss_seidel", {"sweep": "backward"})
 
     def __init__(self, H: sp.csr_matrix):
         # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
@@ -78,7 +84,9 @@ class Hierarchy:
         try:
             ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian", max_coarse=500,
                                                   coarse_solver="splu",
-                                                  improve_candidates=None)
+                                                  improve_candidates=None,
+                                                  presmoother=self.PRESMOOTHER,
+                                                  postsmoother=self.POSTSMOOTHER)
         finally:
             np.random.set_state(rng_state)
         self.levels = ml.levels
