@@ -119,7 +119,9 @@ def main(argv=None):
     args = ap.parse_args(argv)
     rows = load(args.json)
     print(tables(rows))
-    plots(rows, Path(args.out))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    plots(rows, out)
     return 0
 
 

@@ -9,13 +9,8 @@ import numpy as np
 
 import mpsimplicit
 from mpsimplicit import cases
+from mpsimplicit.compare import rrmse  # noqa: F401  (the seed's metric, one definition)
 from mpsimplicit.simulation import Simulation
-
-
-def rrmse(sim, ref) -> float:
-    """The seed's metric: ``sqrt(sum (sim - ref)^2 / sum ref^2)``."""
-    sim, ref = np.asarray(sim, float), np.asarray(ref, float)
-    return float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2)))
 
 
 def max_error(sim, ref, scale=None) -> float:
