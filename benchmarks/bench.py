@@ -40,6 +40,10 @@ import tempfile
 import time
 from pathlib import Path
 
+# benchmark the checkout this script belongs to, not whatever copy is installed: a
+# non-editable install (``pip install .``, as CI does) otherwise shadows the source tree
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
 CASES = {
     "dam-break-10k": dict(case="dam-break", l0=0.146 / 62),
     "dam-break-40k": dict(case="dam-break", l0=0.146 / 135),
