@@ -47,8 +47,9 @@ def rrmse(sim, ref) -> float:
     return float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2)))
 
 
-def volume_spread(frame, cfg) -> float:
-    """Std of ``n/n0`` over fluid particles with a full lattice neighbourhood."""
+def interior(frame, cfg):
+    """``(inner, n/n0)``: the fluid particles of ``frame`` with a full lattice count of
+    neighbours within ``re_density`` (mask), and every particle's ``n/n0``."""
     w = get_weight(cfg["weight"])
     l0, d = cfg["l0"], frame.x.shape[1]
     c = lattice_constants(w, cfg["re_density"] * l0, l0, d)
@@ -57,8 +58,13 @@ def volume_spread(frame, cfg) -> float:
     g = ops.Geometry.of(frame.x, nl)
     n = ops.number_density(g, w, c.re)
     count = ops.neighbor_count(g, c.re)
-    inner = (frame.kind == FLUID) & (count >= c.count)
-    return float(np.std(n[inner] / c.n0)) if inner.any() else float("nan")
+    return (frame.kind == FLUID) & (count >= c.count), n / c.n0
+
+
+def volume_spread(frame, cfg) -> float:
+    """Std of ``n/n0`` over fluid particles with a full lattice neighbourhood."""
+    inner, ratio = interior(frame, cfg)
+    return float(np.std(ratio[inner])) if inner.any() else float("nan")
 
 
 def probe_series(results, point, radius):

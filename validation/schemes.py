@@ -115,24 +115,15 @@ def interior_spacing(frame, cfg) -> dict:
     spread (mpsimplicit.compare.volume_spread's interior set)."""
     from scipy.spatial import cKDTree
 
-    from mpsimplicit import operators as ops
-    from mpsimplicit.compare import volume_spread
-    from mpsimplicit.neighbors import NeighborList
+    from mpsimplicit.compare import interior
     from mpsimplicit.particles import DUMMY
-    from mpsimplicit.weights import get_weight, lattice_constants
 
-    l0, d = cfg["l0"], frame.x.shape[1]
-    w = get_weight(cfg["weight"])
-    c = lattice_constants(w, cfg["re_density"] * l0, l0, d)
-    nl = NeighborList(c.re, 0.0, np.zeros(d))
-    nl.build(frame.x)
-    count = ops.neighbor_count(ops.Geometry.of(frame.x, nl), c.re)
-    inner = np.flatnonzero((frame.kind == FLUID) & (count >= c.count))
+    inner, ratio = interior(frame, cfg)
     pts = frame.x[frame.kind != DUMMY]
     dist, _ = cKDTree(pts).query(frame.x[inner], k=2)
-    nn = dist[:, 1] / l0
+    nn = dist[:, 1] / cfg["l0"]
     return {"nn_mean": float(nn.mean()), "nn_std": float(nn.std()), "nn_min": float(nn.min()),
-            "n_spread": volume_spread(frame, cfg), "interior": int(inner.size)}
+            "n_spread": float(np.std(ratio[inner])), "interior": int(inner.sum())}
 
 
 def sloshing(out: Path, overrides: dict, n: int, t_end: float = 2.0) -> dict:

@@ -122,12 +122,12 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind,
     m = u.shape[1]
     re2 = re * re
     nplanes = point.shape[0]
-    wall_mu = np.empty((rows.size, max(nplanes, 1)))
+    # per-row cache of the wall viscosity of each plane (-1: not computed yet); only the
+    # log law needs it, so the laminar path allocates nothing per row
+    wall_mu = np.full((rows.size if log_law else 1, max(nplanes, 1)), -1.0)
     for r in prange(rows.size):
         i = rows[r]
-        wm = wall_mu[r]
-        for k in range(nplanes):
-            wm[k] = -1.0
+        wm = wall_mu[r] if log_law else wall_mu[0]
         for c in range(m):
             out[i, c] = 0.0
         for q in range(indptr[i], indptr[i + 1]):
