@@ -167,3 +167,53 @@ def test_reuse_rule_rebuilds_after_extra_iterations_and_low_coverage():
     for _ in range(2):
         every.solve(system.A, b, ids=ids)
     assert every.rebuilds == 2
+
+
+def _reference_vcycle(levels, b):
+    """The V-cycle written out level by level with pyamg's own smoothers and a dense
+    coarse solve: what the compiled cycle must reproduce."""
+    from pyamg.relaxation.relaxation import gauss_seidel
+
+    def cycle(k, rhs):
+        A = sp.csr_matrix(levels[k].A)
+        if k == len(levels) - 1:
+            return np.linalg.solve(A.toarray(), rhs)
+        x = np.zeros_like(rhs)
+        gauss_seidel(A, x, rhs, iterations=1, sweep="forward")
+        x += sp.csr_matrix(levels[k].P) @ cycle(k + 1, sp.csr_matrix(levels[k].R)
+                                                @ (rhs - A @ x))
+        gauss_seidel(A, x, rhs, iterations=1, sweep="backward")
+        return x
+
+    return cycle(0, b)
+
+
+@pytest.mark.parametrize("l0", [0.0025, 0.05])
+def test_compiled_vcycle_equals_the_level_by_level_cycle(l0):
+    """The compiled V-cycle (three levels at l0 = 0.0025 m, a single dense level at
+    0.05 m) gives pyamg's forward/backward Gauss-Seidel cycle to rounding, and is a
+    symmetric positive definite operator."""
+    from mpsimplicit.pressure.implicit.solver import Hierarchy
+
+    _, _, system = tank_system(l0=l0)
+    h = Hierarchy(system.A)
+    assert (len(h.levels) >= 3) == (l0 == 0.0025) and (len(h.levels) == 1) == (l0 == 0.05)
+    rng = np.random.default_rng(11)
+    b = rng.random(system.A.shape[0])
+    ref = _reference_vcycle(h.levels, b)
+    assert np.abs(h.apply(b) - ref).max() <= 1e-11 * np.abs(ref).max()
+    u, v = rng.random((2, b.size))
+    assert abs(u @ h.apply(v) - v @ h.apply(u)) <= 1e-11 * abs(u @ h.apply(v))
+    assert u @ h.apply(u) > 0
+
+
+def test_compiled_cg_solution_equals_a_direct_solve():
+    import scipy.sparse.linalg as spla
+
+    _, _, system = tank_system(l0=0.01)
+    A = system.A
+    b = np.random.default_rng(5).random(A.shape[0])
+    x, res = AMGCG(rtol=1e-10).solve(A, b, x0=np.ones(A.shape[0]))
+    exact = spla.spsolve(A.tocsc(), b)
+    assert res.converged
+    assert np.abs(x - exact).max() <= 1e-6 * np.abs(exact).max()

@@ -65,7 +65,7 @@ def bin_particles(x, lo, cell, ncell, period):
     for c in range(total):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
+    order = np.empty(n, dtype=np.uint32)     # unsigned: no wrap-around test on x[j]
     for i in range(n):
         c = cell_of[i]
         order[fill[c]] = i

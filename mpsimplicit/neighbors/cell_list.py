@@ -2,12 +2,19 @@
 
 Format
 ------
-``indptr`` (N+1,) int64 and ``indices`` (nnz,) int64: the neighbours of particle ``i`` are
+``indptr`` (N+1,) int64 and ``indices`` (nnz,) uint32: the neighbours of particle ``i`` are
 ``indices[indptr[i]:indptr[i+1]]``, sorted ascending, ``i`` itself excluded, and every pair
 appears in both rows. A pair is listed when its (minimum-image) distance is below
 ``cutoff = re_max + skin``. Operators evaluate ``w(r, re)``, which is zero beyond their own
 radius, so a list built with a skin stays valid until some particle has moved by more than
 ``skin / 2`` since the build (Verlet's rule); :meth:`NeighborList.update` rebuilds only then.
+
+The indices are unsigned on purpose. Numba indexes an array with a signed integer through a
+negative-index wrap-around test, and in a pair kernel that test sits on every neighbour
+load: with unsigned indices it is compiled away. Measured at 43k particles (40k dam break):
+number density 5.0-7.4 -> 3.5-4.0 ms, a CSR matrix-vector product 5.2 -> 1.6 ms. 32 bits
+also halve the list's memory traffic; :meth:`NeighborList.build` refuses more than 2^32 - 1
+particles.
 """
 from __future__ import annotations
 
@@ -18,6 +25,9 @@ import numpy as np
 from ..parameters import ConfigError
 
 from . import _jit
+
+#: dtype of the neighbour indices (module docstring: why unsigned)
+INDEX = np.uint32
 
 
 class NeighborList:
@@ -83,7 +93,7 @@ class NeighborList:
         _jit.drop_rows_count(self.indptr, self.indices, keep, new_index, counts)
         indptr = np.zeros(keep.size + 1, dtype=np.int64)
         np.cumsum(counts, out=indptr[1:])
-        indices = np.empty(indptr[-1], dtype=np.int64)
+        indices = np.empty(indptr[-1], dtype=INDEX)
         _jit.drop_rows_fill(self.indptr, self.indices, keep, new_index, indptr, indices)
         self.indptr, self.indices = indptr, indices
         self.x_ref = self.x_ref[keep]
@@ -129,6 +139,9 @@ class NeighborList:
     def build(self, x: np.ndarray):
         """Build the list for positions ``x`` (N, d)."""
         n = x.shape[0]
+        if n > np.iinfo(INDEX).max:
+            raise ValueError(f"{n} particles exceed the neighbour list's index range "
+                             f"({np.iinfo(INDEX).max})")
         lo, cell, ncell, _ = self._grid(x)
         cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
         counts = np.empty(n, dtype=np.int64)
@@ -137,7 +150,7 @@ class NeighborList:
             self.capacity = (2 * self._lattice_count(x.shape[1]) if self.spacing else 32)
         while True:
             if self._buf is None or self._buf.shape != (n, self.capacity):
-                self._buf = np.empty((n, self.capacity), dtype=np.int64)   # reused
+                self._buf = np.empty((n, self.capacity), dtype=INDEX)   # reused
             buf = self._buf
             _jit.fill_pairs_capped(x, cell_of, start, order, ncell, self.offsets, self.period,
                                    c2, buf, counts)
@@ -148,7 +161,7 @@ class NeighborList:
             self.regrowths += 1
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(counts, out=indptr[1:])
-        indices = np.empty(indptr[-1], dtype=np.int64)
+        indices = np.empty(indptr[-1], dtype=INDEX)
         _jit.compact_rows(buf, indptr, indices)
         self.indptr, self.indices = indptr, indices
         self.x_ref = x.copy()

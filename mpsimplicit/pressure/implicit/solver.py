@@ -42,7 +42,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyamg
+import scipy.linalg
 import scipy.sparse as sp
+
+from . import _pcg
 
 
 @dataclass
@@ -60,20 +63,22 @@ class SolveResult:
 class Hierarchy:
     """A pyamg smoothed-aggregation hierarchy applied as one V-cycle: one forward
     Gauss-Seidel sweep before the coarse correction, one backward sweep after it (the
-    transpose, so the cycle is a symmetric operator, as CG needs), sparse LU on the
-    coarsest level. pyamg's default, a symmetric sweep on each side, does twice the
-    smoothing work; on the 40k dam break's PPE it took the same 14 CG iterations, and the
-    solve took 57 ms against 44 ms with the single sweeps.
+    transpose, so the cycle is a symmetric operator, as CG needs), and the dense inverse of
+    the coarsest level (at most ``max_coarse`` rows). pyamg's default, a symmetric sweep on
+    each side, does twice the smoothing work; on the 40k dam break's PPE it took the same 14
+    CG iterations, and the solve took 57 ms against 44 ms with the single sweeps.
 
-    Every level is stored as CSR: pyamg keeps coarse operators in BSR with 1x1 blocks,
-    whose Gauss-Seidel kernel was measured 15x slower than the CSR one (a V-cycle at 36k
-    unknowns: 6.9 ms -> 3.7 ms). The cycle is applied directly, without pyamg's ``solve``
-    wrapper and its two residual norms per call.
+    The cycle runs compiled (:mod:`._pcg`), inside the compiled CG: every level's matrix,
+    restriction and prolongation are packed into flat CSR arrays with unsigned indices. It
+    was earlier applied level by level through pyamg's Python-level smoothers, with the
+    coarse levels converted from pyamg's 1x1-block BSR (whose Gauss-Seidel kernel was
+    measured 15x slower than the CSR one).
     """
 
     SEED = 20260101
     PRESMOOTHER = ("gauss_seidel", {"sweep": "forward"})
     POSTSMOOTHER = ("gauss_seidel", {"sweep": "backward"})
+    MAX_COARSE = 500
 
     def __init__(self, H: sp.csr_matrix):
         # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
@@ -82,35 +87,72 @@ class Hierarchy:
         rng_state = np.random.get_state()
         np.random.seed(self.SEED)
         try:
-            ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian", max_coarse=500,
-                                                  coarse_solver="splu",
+            ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian",
+                                                  max_coarse=self.MAX_COARSE,
                                                   improve_candidates=None,
                                                   presmoother=self.PRESMOOTHER,
                                                   postsmoother=self.POSTSMOOTHER)
         finally:
             np.random.set_state(rng_state)
+        self.sizes = np.array([lvl.A.shape[0] for lvl in ml.levels], dtype=np.int64)
+        self.size = int(self.sizes[0])
+        fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in ml.levels[:-1]]
+        for m in fine:
+            m.sort_indices()
+        a = _pack(fine)
+        upper, diag = _diagonal_split(fine, self.sizes)
+        r = _pack([sp.csr_matrix(lvl.R) for lvl in ml.levels[:-1]])
+        p = _pack([sp.csr_matrix(lvl.P) for lvl in ml.levels[:-1]])
+        coarse = ml.levels[-1].A.toarray()
+        # symmetric by construction; the pseudo-inverse only differs from the inverse on a
+        # singular coarse operator (a closed domain without a pressure reference)
+        coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
+        v_off = np.zeros(self.sizes.size + 1, dtype=np.int64)
+        np.cumsum(self.sizes, out=v_off[1:])
+        work = [np.zeros(int(v_off[-1])) for _ in range(3)]
+        self.packed = (self.sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, *work)
         self.levels = ml.levels
-        for lvl in self.levels:
-            lvl.A = sp.csr_matrix(lvl.A)
-            if hasattr(lvl, "P"):
-                lvl.P = sp.csr_matrix(lvl.P)
-                lvl.R = sp.csr_matrix(lvl.R)
-        self.coarse_solver = ml.coarse_solver
-        self.size = H.shape[0]
+        self._none = np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
 
     def apply(self, b: np.ndarray) -> np.ndarray:
         """One V-cycle for ``A z = b`` from ``z = 0``."""
-        return self._cycle(0, b)
+        z = np.zeros(self.size)
+        _pcg.precondition(self.packed, *self._none, z, z, np.ascontiguousarray(b, float), z)
+        return z
 
-    def _cycle(self, k: int, b: np.ndarray) -> np.ndarray:
-        lvl = self.levels[k]
-        if k == len(self.levels) - 1:
-            return np.asarray(self.coarse_solver(lvl.A, b)).ravel()
-        x = np.zeros_like(b)
-        lvl.presmoother(lvl.A, x, b)
-        x += lvl.P @ self._cycle(k + 1, lvl.R @ (b - lvl.A @ x))
-        lvl.postsmoother(lvl.A, x, b)
-        return x
+
+def _diagonal_split(mats, sizes):
+    """Per row of every level (sorted rows): the first entry past the diagonal and the
+    diagonal (0 where absent), laid out like the level vectors (the coarsest level's part
+    unused)."""
+    upper = np.zeros(int(sizes.sum()), dtype=np.uint64)
+    diag = np.zeros(int(sizes.sum()))
+    off = 0
+    for m in mats:
+        n = m.shape[0]
+        rows = np.repeat(np.arange(n), np.diff(m.indptr))
+        # entries at or left of the diagonal, counted per row
+        upto = np.bincount(rows[m.indices <= rows], minlength=n)
+        upper[off:off + n] = m.indptr[:-1] + upto
+        diag[off:off + n] = m.diagonal()
+        off += n
+    return upper, diag
+
+
+def _pack(mats):
+    """CSR matrices as flat arrays ``(ptr, idx, val, ptr_offsets, nz_offsets)``: matrix
+    ``l`` is ``ptr[po[l]:po[l+1]]``, ``idx[no[l]:no[l+1]]``, ``val[no[l]:no[l+1]]``."""
+    po = np.zeros(len(mats) + 1, dtype=np.int64)
+    no = np.zeros(len(mats) + 1, dtype=np.int64)
+    for k, m in enumerate(mats):
+        po[k + 1] = po[k] + m.shape[0] + 1
+        no[k + 1] = no[k] + m.nnz
+    if not mats:
+        return (np.zeros(1, np.uint64), np.zeros(0, np.uint32), np.zeros(0), po, no)
+    ptr = np.concatenate([m.indptr for m in mats]).astype(np.uint64)
+    idx = np.concatenate([m.indices for m in mats]).astype(np.uint32)
+    val = np.concatenate([m.data for m in mats]).astype(np.float64)
+    return ptr, idx, val, po, no
 
 
 class AMGCG:
@@ -174,23 +216,27 @@ class AMGCG:
         slot = self._slots(ids)
         return bool(np.count_nonzero(slot >= 0) < self.min_coverage * n)
 
+    def _map(self, A, ids):
+        """``(known, target, dinv)`` for the compiled preconditioner: the unknowns the
+        hierarchy knows, their hierarchy rows, and ``1 / diag(A)`` for the Jacobi part.
+        All empty when the hierarchy's rows are ``A``'s rows (it applies directly)."""
+        if ids is None or (self.ids.size == ids.size and np.array_equal(self.ids, ids)):
+            return self.hierarchy._none
+        slot = self._slots(np.asarray(ids, dtype=np.int64))
+        known = np.flatnonzero(slot >= 0)
+        return known, slot[known], 1.0 / A.diagonal()
+
     def preconditioner(self, A, ids):
         """The preconditioner for ``A`` whose rows are the particles ``ids``, as a function
         ``r -> z``."""
         hier = self.hierarchy
-        if ids is None or (self.ids.size == ids.size and np.array_equal(self.ids, ids)):
-            return hier.apply
-        slot = self._slots(np.asarray(ids, dtype=np.int64))
-        known = np.flatnonzero(slot >= 0)
-        target = slot[known]
-        dinv = 1.0 / A.diagonal()
-        buf = np.zeros(hier.size)
+        known, target, dinv = self._map(A, ids)
+        hb, hz = np.zeros(hier.size), np.zeros(hier.size)
 
         def apply(r):
-            buf[target] = r[known]
-            zh = hier.apply(buf)
-            z = dinv * r
-            z[known] = zh[target]
+            z = np.zeros(A.shape[0])
+            _pcg.precondition(hier.packed, known, target, dinv, hb, hz,
+                              np.ascontiguousarray(r, float), z)
             return z
 
         return apply
@@ -237,9 +283,10 @@ class AMGCG:
         if rebuilt:
             H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
             self._build(A if H is None else H, ids)
-        M = self.preconditioner(A, ids)
+        known, target, dinv = self._map(A, ids)
         t1 = time.perf_counter()
-        x, it, converged = pcg(A, b, M, x0, max(self.rtol * nb, self.atol), self.maxiter)
+        x, it, converged = pcg(A, b, self.hierarchy, (known, target, dinv), x0,
+                               max(self.rtol * nb, self.atol), self.maxiter)
         t2 = time.perf_counter()
         res = float(np.linalg.norm(b - A @ x)) / nb
         self.age += 1
@@ -252,28 +299,20 @@ class AMGCG:
                               rebuilt)
 
 
-def pcg(A, b, M, x0, tol, maxiter):
-    """Preconditioned conjugate gradients; stops when ``||r|| <= tol``. Returns ``(x,
-    iterations, converged)``. (SciPy's serial CSR product is used: measured faster than a
-    parallel compiled loop on these machines, 1.5 ms against 1.9 ms at 1.7M nonzeros; the
-    product is bound by memory bandwidth.)"""
-    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
-    r = b.copy() if x0 is None else b - A @ x
-    if np.sqrt(r @ r) <= tol:
-        return x, 0, True
-    z = M(r)
-    p = z.copy()
-    rz = r @ z
-    for it in range(1, maxiter + 1):
-        q = A @ p
-        alpha = rz / (p @ q)
-        x += alpha * p
-        r -= alpha * q
-        if np.sqrt(r @ r) <= tol:
-            return x, it, True
-        z = M(r)
-        rz_new = r @ z
-        p *= rz_new / rz
-        p += z
-        rz = rz_new
-    return x, maxiter, False
+def pcg(A, b, hierarchy, mapping, x0, tol, maxiter):
+    """Preconditioned conjugate gradients, compiled (:func:`._pcg.pcg`), with the V-cycle of
+    ``hierarchy`` (through ``mapping = (known, target, dinv)``, see
+    :meth:`AMGCG._map`); stops when ``||r|| <= tol``. Returns ``(x, iterations,
+    converged)``."""
+    A = sp.csr_matrix(A)
+    n = A.shape[0]
+    x = np.zeros(n) if x0 is None else np.array(x0, dtype=float)
+    ptr = A.indptr.astype(np.uint64)
+    idx = A.indices.view(np.uint32) if A.indices.dtype == np.int32 else \
+        A.indices.astype(np.uint32)
+    hb, hz = np.zeros(hierarchy.size), np.zeros(hierarchy.size)
+    r, z, p, q = (np.empty(n) for _ in range(4))
+    it, converged = _pcg.pcg(ptr, idx, np.ascontiguousarray(A.data, float),
+                             np.ascontiguousarray(b, float), x, float(tol), int(maxiter),
+                             hierarchy.packed, *mapping, hb, hz, r, z, p, q)
+    return x, int(it), bool(converged)

@@ -1,0 +1,216 @@
+"""Compiled preconditioned conjugate gradients with the AMG V-cycle inside.
+
+The whole solve runs in one compiled call: the PPE product, the V-cycle of every level,
+the coarse solve and the vector updates. There is no Python between iterations, and no
+array is allocated in the loop (the work vectors are passed in).
+
+Index arrays are unsigned (uint32 columns, uint64 row pointers): Numba indexes with a
+signed integer through a negative-index wrap-around test, which in a sparse product sits on
+every entry. Measured on the 40k dam break's PPE (36k rows, 1.7M entries): 5.2 ms for the
+product with signed indices, 1.6 ms with unsigned ones (SciPy's: 1.5-1.8 ms), 1.2-1.3 ms
+with the rows split over the two cores.
+
+Row-parallel loops (``prange``) are used where every row is written by one thread in a
+fixed order (products, residuals, restriction and prolongation), so the result does not
+depend on the number of threads. Gauss-Seidel sweeps and dot products stay serial: the
+former are sequential by nature, the latter are short and keep their summation order.
+
+Measured on that PPE, in one process: a V-cycle 1.42 ms against 2.07 ms level by level
+through pyamg's smoothers, and the whole solve (17 iterations to 1e-8) 33.7 ms against
+57.0 ms, with the same iterations and solutions equal to 1e-14.
+"""
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, parallel=True)
+def _spmv(ptr, idx, val, x, y):
+    for i in prange(y.size):
+        s = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            s += val[k] * x[idx[k]]
+        y[i] = s
+
+
+@njit(cache=True, parallel=True)
+def _add_product(ptr, idx, val, x, y):
+    for i in prange(y.size):
+        s = y[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s += val[k] * x[idx[k]]
+        y[i] = s
+
+
+@njit(cache=True)
+def gauss_seidel_forward_from_zero(ptr, idx, val, upper, diag, x, b, low):
+    """One forward Gauss-Seidel sweep from ``x = 0`` (pyamg's ``gauss_seidel``,
+    ``sweep='forward'``): rows sorted, ``upper[i]`` the first entry of row ``i`` past the
+    diagonal, ``diag[i]`` the diagonal. Entries right of the diagonal multiply zeros, so
+    they are skipped. ``low[i]`` gets the part of the residual the sweep leaves,
+    ``b_i - sum_{j<i} a_ij x_j - a_ii x_i``: zero unless the diagonal is zero (then
+    ``x_i`` stays 0, as in pyamg)."""
+    for i in range(b.size):
+        s = b[i]
+        d = diag[i]
+        stop = upper[i] - 1 if d != 0.0 else upper[i]
+        for k in range(ptr[i], stop):
+            s -= val[k] * x[idx[k]]
+        if d != 0.0:
+            x[i] = s / d
+            low[i] = 0.0
+        else:
+            x[i] = 0.0
+            low[i] = s
+
+
+@njit(cache=True, parallel=True)
+def _upper_residual(ptr, idx, val, upper, x, r):
+    for i in prange(r.size):
+        s = r[i]
+        for k in range(upper[i], ptr[i + 1]):
+            s -= val[k] * x[idx[k]]
+        r[i] = s
+
+
+@njit(cache=True)
+def gauss_seidel_backward(ptr, idx, val, x, b):
+    """One backward Gauss-Seidel sweep (``sweep='backward'``)."""
+    n = b.size
+    for ii in range(n):
+        i = np.uint64(n - 1 - ii)
+        s = b[i]
+        diag = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            j = idx[k]
+            if j == i:
+                diag = val[k]
+            else:
+                s -= val[k] * x[j]
+        if diag != 0.0:
+            x[i] = s / diag
+
+
+@njit(cache=True, inline="always")
+def _vectors(lv, v_off, rhs, sol, b0, z0):
+    """Right-hand side and solution of level ``lv`` (level 0: the caller's)."""
+    if lv == 0:
+        return b0, z0
+    return rhs[v_off[lv]:v_off[lv + 1]], sol[v_off[lv]:v_off[lv + 1]]
+
+
+@njit(cache=True, inline="always")
+def _csr(lv, ptr, idx, val, po, no):
+    """CSR arrays of packed matrix ``lv``."""
+    return ptr[po[lv]:po[lv + 1]], idx[no[lv]:no[lv + 1]], val[no[lv]:no[lv + 1]]
+
+
+@njit(cache=True)
+def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
+           r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res,
+           b0, z0):
+    """One V-cycle for ``A z0 = b0`` from ``z0 = 0``: forward sweep, coarse correction,
+    backward sweep on every level; dense inverse on the coarsest.
+
+    Level ``l``'s CSR arrays are the slices ``[a_po[l]:a_po[l+1]]`` (row pointers) and
+    ``[a_no[l]:a_no[l+1]]`` (columns, values) of ``a_*``, likewise for ``r_*`` (restriction)
+    and ``p_*`` (prolongation); its vectors are ``[v_off[l]:v_off[l+1]]`` of ``rhs``,
+    ``sol`` and ``res`` (level 0 uses ``b0`` and ``z0`` instead), and of ``a_upper`` (first
+    entry past the diagonal, rows sorted) and ``a_diag``.
+
+    After the forward sweep from zero the residual ``b - A x`` is, row by row, what the
+    sweep left (zero where the diagonal is not) minus the entries right of the diagonal:
+    the product with the lower part and the diagonal is not computed a second time."""
+    nlev = sizes.size
+    for lv in range(nlev - 1):
+        b, x = _vectors(lv, v_off, rhs, sol, b0, z0)
+        ap, aj, ax = _csr(lv, a_ptr, a_idx, a_val, a_po, a_no)
+        up = a_upper[v_off[lv]:v_off[lv + 1]]
+        r = res[v_off[lv]:v_off[lv + 1]]
+        gauss_seidel_forward_from_zero(ap, aj, ax, up, a_diag[v_off[lv]:v_off[lv + 1]], x,
+                                       b, r)
+        _upper_residual(ap, aj, ax, up, x, r)
+        rp, rj, rx = _csr(lv, r_ptr, r_idx, r_val, r_po, r_no)
+        _spmv(rp, rj, rx, r, rhs[v_off[lv + 1]:v_off[lv + 2]])
+    bc, xc = _vectors(nlev - 1, v_off, rhs, sol, b0, z0)
+    for i in range(xc.size):        # the coarsest level (the whole cycle if it is level 0)
+        s = 0.0
+        for j in range(xc.size):
+            s += coarse_inv[i, j] * bc[j]
+        xc[i] = s
+    for lv in range(nlev - 2, -1, -1):
+        b, x = _vectors(lv, v_off, rhs, sol, b0, z0)
+        pp, pj, px = _csr(lv, p_ptr, p_idx, p_val, p_po, p_no)
+        _add_product(pp, pj, px, sol[v_off[lv + 1]:v_off[lv + 2]], x)
+        ap, aj, ax = _csr(lv, a_ptr, a_idx, a_val, a_po, a_no)
+        gauss_seidel_backward(ap, aj, ax, x, b)
+
+
+@njit(cache=True)
+def _dot(a, b):
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(cache=True)
+def _precondition(h, known, target, dinv, hb, hz, r, z):
+    """``z = M r``. Without a map (``known.size == 0`` and ``hb.size == r.size``) the
+    V-cycle applies directly; otherwise ``z = S^T V S r + D_u^{-1} r`` on the unknowns the
+    hierarchy does not know (module docstring of ``solver``)."""
+    (sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx, r_val,
+     r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res) = h
+    if dinv.size == 0:
+        vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
+               r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol,
+               res, r, z)
+        return
+    hb[:] = 0.0
+    for q in range(known.size):
+        hb[target[q]] = r[known[q]]
+    vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
+           r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res,
+           hb, hz)
+    for i in range(r.size):
+        z[i] = dinv[i] * r[i]
+    for q in range(known.size):
+        z[known[q]] = hz[target[q]]
+
+
+@njit(cache=True)
+def precondition(h, known, target, dinv, hb, hz, r, z):
+    """The preconditioner alone, ``z = M r`` (for tests and callers outside CG)."""
+    _precondition(h, known, target, dinv, hb, hz, r, z)
+
+
+@njit(cache=True)
+def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z, p, q):
+    """Preconditioned CG for ``A x = b`` from the ``x`` given; stops when ``||r|| <= tol``.
+    Returns ``(iterations, converged)``; ``x`` holds the solution."""
+    n = b.size
+    _spmv(ptr, idx, val, x, q)
+    for i in range(n):
+        r[i] = b[i] - q[i]
+    if np.sqrt(_dot(r, r)) <= tol:
+        return 0, True
+    _precondition(h, known, target, dinv, hb, hz, r, z)
+    for i in range(n):
+        p[i] = z[i]
+    rz = _dot(r, z)
+    for it in range(1, maxiter + 1):
+        _spmv(ptr, idx, val, p, q)
+        alpha = rz / _dot(p, q)
+        rr = 0.0
+        for i in range(n):
+            x[i] += alpha * p[i]
+            r[i] -= alpha * q[i]
+            rr += r[i] * r[i]
+        if np.sqrt(rr) <= tol:
+            return it, True
+        _precondition(h, known, target, dinv, hb, hz, r, z)
+        rz_new = _dot(r, z)
+        beta = rz_new / rz
+        for i in range(n):
+            p[i] = z[i] + beta * p[i]
+        rz = rz_new
+    return maxiter, False
