@@ -23,13 +23,18 @@ def test_matches_kdtree_both_directions_sorted(rng, dim):
         assert np.all(np.diff(row) > 0) and i not in row
 
 
-def test_periodic_pairs_across_seam(rng):
-    x = rng.random((2000, 2)) * [1.0, 0.5]
-    nl = NeighborList(0.05, 0.0, np.array([1.0, 0.0]))
+@pytest.mark.parametrize("periodic", [(True, False), (False, True), (True, True)])
+def test_periodic_pairs_across_seam(rng, periodic):
+    box = np.array([1.0, 0.5])
+    x = rng.random((2000, 2)) * box
+    nl = NeighborList(0.05, 0.0, np.where(periodic, box, 0.0))
     nl.build(x)
-    ref = cKDTree(x, boxsize=[1.0, 1e6]).query_pairs(0.05, output_type="ndarray")
+    ref = cKDTree(x, boxsize=np.where(periodic, box, 1e6)).query_pairs(
+        0.05, output_type="ndarray")
     expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
     assert pairs_of(nl) == expected
+    if not periodic[0]:
+        return
     # particles on opposite sides of the seam are neighbours
     y = np.array([[0.001, 0.2], [0.999, 0.2], [0.5, 0.2]])
     nl.build(y)

@@ -92,29 +92,71 @@ def _neighbor_cell(lin, off, ncell, period, d):
     return out
 
 
+@njit(cache=True, inline="always")
+def _take(i, j, x, period, cutoff2, buf, cap, c, last, ordered):
+    """Candidate ``j`` of particle ``i``: stored if within the cutoff. Returns the updated
+    ``(count, last, ordered)``."""
+    if j != i and dist2(x, i, j, period) < cutoff2:
+        if c < cap:
+            buf[i, c] = j
+        if j < last:
+            ordered = False
+        last = j
+        c += 1
+    return c, last, ordered
+
+
 @njit(cache=True, parallel=True)
 def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts):
     """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity ``buf.shape[1]``);
-    ``counts[i]`` is the true count, larger than the capacity on overflow (caller regrows)."""
+    ``counts[i]`` is the true count, larger than the capacity on overflow (caller regrows).
+
+    In 2D the cells around a particle's are walked as a ``(2s+1)^2`` block (``s`` from
+    ``offsets``) from the particle's cell coordinates, with periodic images by one add or
+    subtract: the general path's integer divisions per cell (two per axis) cost about as
+    much as the distance tests."""
     n, d = x.shape
     cap = buf.shape[1]
+    reach = -offsets[0, 0]
     for i in prange(n):
         c = 0
         last = -1
         ordered = True
-        for o in range(offsets.shape[0]):
-            nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
-            if nc < 0:
-                continue
-            for q in range(start[nc], start[nc + 1]):
-                j = order[q]
-                if j != i and dist2(x, i, j, period) < cutoff2:
-                    if c < cap:
-                        buf[i, c] = j
-                    if j < last:
-                        ordered = False
-                    last = j
-                    c += 1
+        if d == 2:
+            nx = ncell[0]
+            ny = ncell[1]
+            cx = cell_of[i] // ny
+            cy = cell_of[i] - cx * ny
+            for ox in range(-reach, reach + 1):
+                gx = cx + ox
+                if period[0] > 0.0:
+                    if gx < 0:
+                        gx += nx
+                    elif gx >= nx:
+                        gx -= nx
+                elif gx < 0 or gx >= nx:
+                    continue
+                for oy in range(-reach, reach + 1):
+                    gy = cy + oy
+                    if period[1] > 0.0:
+                        if gy < 0:
+                            gy += ny
+                        elif gy >= ny:
+                            gy -= ny
+                    elif gy < 0 or gy >= ny:
+                        continue
+                    nc = gx * ny + gy
+                    for q in range(start[nc], start[nc + 1]):
+                        c, last, ordered = _take(i, order[q], x, period, cutoff2, buf, cap,
+                                                 c, last, ordered)
+        else:
+            for o in range(offsets.shape[0]):
+                nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
+                if nc < 0:
+                    continue
+                for q in range(start[nc], start[nc + 1]):
+                    c, last, ordered = _take(i, order[q], x, period, cutoff2, buf, cap, c,
+                                             last, ordered)
         counts[i] = c
         if c <= cap and not ordered:
             buf[i, :c].sort()
