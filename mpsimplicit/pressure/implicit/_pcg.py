@@ -145,6 +145,17 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
         gauss_seidel_backward(ap, aj, ax, x, b)
 
 
+@njit(cache=True, parallel=True)
+def inverse_diagonal(ptr, idx, val, out):
+    """``out[i] = 1 / a_ii`` (SciPy's ``diagonal()`` took 3.3 ms a step at 36k rows)."""
+    for i in prange(out.size):
+        d = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            if idx[k] == i:
+                d = val[k]
+        out[i] = 1.0 / d
+
+
 @njit(cache=True)
 def _dot(a, b):
     s = 0.0

@@ -224,7 +224,10 @@ class AMGCG:
             return self.hierarchy._none
         slot = self._slots(np.asarray(ids, dtype=np.int64))
         known = np.flatnonzero(slot >= 0)
-        return known, slot[known], 1.0 / A.diagonal()
+        A = sp.csr_matrix(A)
+        dinv = np.empty(A.shape[0])
+        _pcg.inverse_diagonal(*_unsigned(A), A.data, dinv)
+        return known, slot[known], dinv
 
     def preconditioner(self, A, ids):
         """The preconditioner for ``A`` whose rows are the particles ``ids``, as a function
@@ -299,6 +302,13 @@ class AMGCG:
                               rebuilt)
 
 
+def _unsigned(A):
+    """Row pointers and columns of a CSR matrix as the compiled kernels take them."""
+    idx = A.indices.view(np.uint32) if A.indices.dtype == np.int32 else \
+        A.indices.astype(np.uint32)
+    return A.indptr.astype(np.uint64), idx
+
+
 def pcg(A, b, hierarchy, mapping, x0, tol, maxiter):
     """Preconditioned conjugate gradients, compiled (:func:`._pcg.pcg`), with the V-cycle of
     ``hierarchy`` (through ``mapping = (known, target, dinv)``, see
@@ -307,9 +317,7 @@ def pcg(A, b, hierarchy, mapping, x0, tol, maxiter):
     A = sp.csr_matrix(A)
     n = A.shape[0]
     x = np.zeros(n) if x0 is None else np.array(x0, dtype=float)
-    ptr = A.indptr.astype(np.uint64)
-    idx = A.indices.view(np.uint32) if A.indices.dtype == np.int32 else \
-        A.indices.astype(np.uint32)
+    ptr, idx = _unsigned(A)
     hb, hz = np.zeros(hierarchy.size), np.zeros(hierarchy.size)
     r, z, p, q = (np.empty(n) for _ in range(4))
     it, converged = _pcg.pcg(ptr, idx, np.ascontiguousarray(A.data, float),
