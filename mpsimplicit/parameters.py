@@ -203,7 +203,7 @@ SOLVER = [
     P("amg_policy", "str", "reuse", "-",
       "AMG hierarchy: reuse (kept over steps, rebuilt by the rule in pressure/implicit/"
       "solver.py) or rebuild (new every step)", choices=("reuse", "rebuild")),
-    P("amg_rebuild_iterations", "int", 10, "-",
+    P("amg_rebuild_iterations", "int", 30, "-",
       "reuse policy: rebuild once the extra CG iterations since the last build exceed this",
       0),
     P("shifting", "str", "none", "-",

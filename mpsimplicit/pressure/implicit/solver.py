@@ -29,7 +29,12 @@ run): rebuild when
 - the extra iterations summed over the solves since the last rebuild, counted against the
   first solve after it, exceed ``rebuild_iterations`` (a rent-or-buy rule: the extra work
   paid by a stale hierarchy never exceeds about one setup, which costs about that many
-  iterations; measured, 40k dam break: setup 30-40 ms, one iteration 2.5-3 ms);
+  iterations). With the compiled CG an iteration is cheaper and a setup costs more of
+  them: about 35 on the peer dam break (12k particles: setup 35 ms, iteration 1 ms), 15-20
+  at 40k (setup 30-40 ms, iteration 2 ms). Default 30; measured on the peer dam break to
+  0.7 s in one window: thresholds 10 / 20 / 30 took 86.1 / 86.3 / 79.9 s, with 264 / 194 /
+  151 builds and AMG setup plus CG 26.5 / 25.7 / 23.7 ms a step (10 was the default
+  before the CG was compiled);
 - the hierarchy is ``max_age`` solves old.
 
 Measured (dam break, 7.6k unknowns, 40 steps on one hierarchy): 15 iterations fresh, 16
@@ -162,7 +167,7 @@ class AMGCG:
     policies = ("reuse", "rebuild")
 
     def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
-                 policy: str = "reuse", rebuild_iterations: int = 10, max_age: int = 100,
+                 policy: str = "reuse", rebuild_iterations: int = 30, max_age: int = 100,
                  min_coverage: float = 0.99):
         if policy not in self.policies:
             raise ValueError(f"unknown AMG policy {policy!r}; choose {self.policies}")
