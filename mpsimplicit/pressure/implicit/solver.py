@@ -103,7 +103,7 @@ class Hierarchy:
         self.size = int(self.sizes[0])
         fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in ml.levels[:-1]]
         for m in fine:
-            m.sort_indices()
+            m.sum_duplicates()          # canonical: sorted rows, one entry per column
         a = _pack(fine)
         upper, diag = _diagonal_split(fine, self.sizes)
         r = _pack([sp.csr_matrix(lvl.R) for lvl in ml.levels[:-1]])
@@ -122,7 +122,9 @@ class Hierarchy:
     def apply(self, b: np.ndarray) -> np.ndarray:
         """One V-cycle for ``A z = b`` from ``z = 0``."""
         z = np.zeros(self.size)
-        _pcg.precondition(self.packed, *self._none, z, z, np.ascontiguousarray(b, float), z)
+        unused = np.empty(0)            # the mapped path's buffers; not needed here
+        _pcg.precondition(self.packed, *self._none, unused, unused,
+                          np.ascontiguousarray(b, float), z)
         return z
 
 
