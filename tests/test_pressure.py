@@ -217,3 +217,23 @@ def test_compiled_cg_solution_equals_a_direct_solve():
     exact = spla.spsolve(A.tocsc(), b)
     assert res.converged
     assert np.abs(x - exact).max() <= 1e-6 * np.abs(exact).max()
+
+
+def test_compiled_cg_does_not_depend_on_the_thread_count():
+    """Row-parallel loops write each row from one thread in a fixed order and the dot
+    products are serial, so one thread and all threads give the same bits."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs two threads")
+    _, _, system = tank_system(l0=0.005)
+    b = np.random.default_rng(8).random(system.A.shape[0])
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        x1, r1 = AMGCG(rtol=1e-10).solve(system.A, b)
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        x2, r2 = AMGCG(rtol=1e-10).solve(system.A, b)
+    finally:
+        numba.set_num_threads(before)
+    assert r1.iterations == r2.iterations and np.array_equal(x1, x2)
