@@ -7,7 +7,7 @@ weight zero. ``coef`` carries the lattice normalisation (``d/n0`` or ``2d/(lambd
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import disp, dist2
+from ..neighbors._jit import disp, disp_vector, dist2
 from ..weights._jit import R_GUARD, laplacian_kernel, weight, weight_derivative
 
 
@@ -74,22 +74,24 @@ def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, ou
         e2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = dist2(x, i, j, period)
+            dx, dy, dz = disp_vector(x, i, j, period)
+            r2 = dx * dx + dy * dy + dz * dz
             if r2 >= re2:
                 continue
             if phi[j] < ref:
                 ref = phi[j]
             f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
             dphi = phi[j] - phi[i]
-            for k in range(d):
-                e = f * disp(x, i, j, k, period)
-                out[i, k] += dphi * e
-                if k == 0:
-                    e0 += e
-                elif k == 1:
-                    e1 += e
-                else:
-                    e2 += e
+            e = f * dx
+            out[i, 0] += dphi * e
+            e0 += e
+            e = f * dy
+            out[i, 1] += dphi * e
+            e1 += e
+            if d == 3:
+                e = f * dz
+                out[i, 2] += dphi * e
+                e2 += e
         if use_min:
             shift = phi[i] - ref
             out[i, 0] += shift * e0
@@ -112,12 +114,13 @@ def divergence(rows, x, u, indptr, indices, period, re, wkind, coef, out):
         s = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = dist2(x, i, j, period)
+            dx, dy, dz = disp_vector(x, i, j, period)
+            r2 = dx * dx + dy * dy + dz * dz
             if r2 >= re2:
                 continue
-            dot = 0.0
-            for k in range(d):
-                dot += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
+            dot = (u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy
+            if d == 3:
+                dot += (u[j, 2] - u[i, 2]) * dz
             s += dot * weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
         out[i] = coef * s
 
