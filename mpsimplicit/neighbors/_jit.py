@@ -22,7 +22,8 @@ def disp_vector(x, i, j, period):
     """``x_j - x_i`` (minimum image) as ``(dx, dy, dz)``, ``dz = 0`` in 2D (``d`` is 2 or 3,
     as ``ParticleState`` enforces): the components written out, for kernels that need the
     vector and its length (a loop over a run-time dimension calling :func:`disp` is not
-    unrolled). At 43k particles, against the loop, same bits: gradient 12.9-13.9 -> 9.5-10.6 ms, divergence 10.8-11.9 -> 8.6-9.0 ms."""
+    unrolled). At 43k particles, against the loop, same bits: gradient 12.9-13.9 ->
+    9.5-10.6 ms, divergence 10.8-11.9 -> 8.6-9.0 ms."""
     dx = x[j, 0] - x[i, 0]
     L = period[0]
     if L > 0.0:
