@@ -128,8 +128,11 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind,
     for r in prange(rows.size):
         i = rows[r]
         wm = wall_mu[r] if log_law else wall_mu[0]
-        for c in range(m):
-            out[i, c] = 0.0
+        # the components accumulate in scalars, written out (a loop over the run-time
+        # dimension is not unrolled; same additions in the same order as before)
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             r2 = dist2(x, i, j, period)
@@ -143,8 +146,10 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind,
                 if variable:
                     sm = mu[i] + mu[j]
                     w *= 2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0
-                for c in range(m):
-                    out[i, c] += (u[j, c] - u[i, c]) * w
+                a0 += (u[j, 0] - u[i, 0]) * w
+                a1 += (u[j, 1] - u[i, 1]) * w
+                if m == 3:
+                    a2 += (u[j, 2] - u[i, 2]) * w
                 continue
             di = 0.0
             for a in range(m):
@@ -166,10 +171,14 @@ def viscous_no_slip(rows, x, u, kind, indptr, indices, period, re, wkind, lkind,
                 else:
                     w *= mu[i]
             f = -(1.0 + dj / di) * w
-            for c in range(m):
-                out[i, c] += f * u[i, c]
-        for c in range(m):
-            out[i, c] *= coef
+            a0 += f * u[i, 0]
+            a1 += f * u[i, 1]
+            if m == 3:
+                a2 += f * u[i, 2]
+        out[i, 0] = a0 * coef
+        out[i, 1] = a1 * coef
+        if m == 3:
+            out[i, 2] = a2 * coef
 
 
 @njit(cache=True, parallel=True)
