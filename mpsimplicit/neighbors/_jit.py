@@ -117,6 +117,19 @@ def _neighbor_cell(lin, off, ncell, period, d):
 
 
 @njit(cache=True, inline="always")
+def _wrap(g, n, period):
+    """Cell coordinate ``g`` on an axis of ``n`` cells: its periodic image (``|g|`` is
+    less than one period off) or -1 outside a non-periodic axis."""
+    if period > 0.0:
+        if g < 0:
+            return g + n
+        if g >= n:
+            return g - n
+        return g
+    return g if 0 <= g < n else -1
+
+
+@njit(cache=True, inline="always")
 def _take(i, j, x, period, cutoff2, buf, cap, c, last, ordered):
     """Candidate ``j`` of particle ``i``: stored if within the cutoff. Returns the updated
     ``(count, last, ordered)``."""
@@ -152,22 +165,12 @@ def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2,
             cx = cell_of[i] // ny
             cy = cell_of[i] - cx * ny
             for ox in range(-reach, reach + 1):
-                gx = cx + ox
-                if period[0] > 0.0:
-                    if gx < 0:
-                        gx += nx
-                    elif gx >= nx:
-                        gx -= nx
-                elif gx < 0 or gx >= nx:
+                gx = _wrap(cx + ox, nx, period[0])
+                if gx < 0:
                     continue
                 for oy in range(-reach, reach + 1):
-                    gy = cy + oy
-                    if period[1] > 0.0:
-                        if gy < 0:
-                            gy += ny
-                        elif gy >= ny:
-                            gy -= ny
-                    elif gy < 0 or gy >= ny:
+                    gy = _wrap(cy + oy, ny, period[1])
+                    if gy < 0:
                         continue
                     nc = gx * ny + gy
                     for q in range(start[nc], start[nc + 1]):

@@ -165,8 +165,8 @@ def _dot(a, b):
 
 
 @njit(cache=True)
-def _precondition(h, known, target, dinv, hb, hz, r, z):
-    """``z = M r``. Without a map (``known.size == 0`` and ``hb.size == r.size``) the
+def precondition(h, known, target, dinv, hb, hz, r, z):
+    """``z = M r``, in CG and for callers outside it. Without a map (``dinv`` empty) the
     V-cycle applies directly; otherwise ``z = S^T V S r + D_u^{-1} r`` on the unknowns the
     hierarchy does not know (module docstring of ``solver``)."""
     (sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx, r_val,
@@ -189,12 +189,6 @@ def _precondition(h, known, target, dinv, hb, hz, r, z):
 
 
 @njit(cache=True)
-def precondition(h, known, target, dinv, hb, hz, r, z):
-    """The preconditioner alone, ``z = M r`` (for tests and callers outside CG)."""
-    _precondition(h, known, target, dinv, hb, hz, r, z)
-
-
-@njit(cache=True)
 def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z, p, q):
     """Preconditioned CG for ``A x = b`` from the ``x`` given; stops when ``||r|| <= tol``.
     Returns ``(iterations, converged)``; ``x`` holds the solution."""
@@ -204,7 +198,7 @@ def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z,
         r[i] = b[i] - q[i]
     if np.sqrt(_dot(r, r)) <= tol:
         return 0, True
-    _precondition(h, known, target, dinv, hb, hz, r, z)
+    precondition(h, known, target, dinv, hb, hz, r, z)
     for i in range(n):
         p[i] = z[i]
     rz = _dot(r, z)
@@ -218,7 +212,7 @@ def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z,
             rr += r[i] * r[i]
         if np.sqrt(rr) <= tol:
             return it, True
-        _precondition(h, known, target, dinv, hb, hz, r, z)
+        precondition(h, known, target, dinv, hb, hz, r, z)
         rz_new = _dot(r, z)
         beta = rz_new / rz
         for i in range(n):
