@@ -20,6 +20,7 @@ from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
 from .weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
+from .workspace import Workspace
 
 
 @dataclass
@@ -128,6 +129,7 @@ class Model:
         re_max = max(self.c_density.re, self.c_gradient.re, self.c_laplacian.re)
         self.neighbors = NeighborList(re_max, cfg["skin"] * l0, self.period, self.period_lo,
                                       spacing=l0)
+        self.workspace = Workspace()     # the PPE's arrays, reused step to step
         self.removed = 0
         self.timers: dict[str, float] = {}
         self._fluid_rows = None

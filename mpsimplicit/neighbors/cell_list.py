@@ -8,6 +8,8 @@ appears in both rows. A pair is listed when its (minimum-image) distance is belo
 ``cutoff = re_max + skin``. Operators evaluate ``w(r, re)``, which is zero beyond their own
 radius, so a list built with a skin stays valid until some particle has moved by more than
 ``skin / 2`` since the build (Verlet's rule); :meth:`NeighborList.update` rebuilds only then.
+A build writes into the arrays of the previous one (:mod:`mpsimplicit.workspace`): keep a
+copy of ``indptr`` / ``indices`` to hold a list past the next build.
 
 The indices are unsigned on purpose. Numba indexes an array with a signed integer through a
 negative-index wrap-around test, and in a pair kernel that test sits on every neighbour
@@ -23,6 +25,7 @@ import itertools
 import numpy as np
 
 from ..parameters import ConfigError
+from ..workspace import Workspace
 
 from . import _jit
 
@@ -77,6 +80,8 @@ class NeighborList:
         self.capacity = 0          # row capacity of the one-pass search, grown on overflow
         self._buf = None
         self.regrowths = 0
+        # the list's arrays, reused build to build: a build overwrites the previous list
+        self._workspace = Workspace()
 
     def invalidate(self):
         """Force a rebuild on the next :meth:`update` (after particles were added/removed)."""
@@ -166,12 +171,14 @@ class NeighborList:
                 break
             self.capacity = int(1.5 * most) + 1      # overflow: grow and search again
             self.regrowths += 1
-        indptr = np.zeros(n + 1, dtype=np.int64)
+        indptr = self._workspace.get("indptr", n + 1, np.int64)
+        indptr[0] = 0
         np.cumsum(counts, out=indptr[1:])
-        indices = np.empty(indptr[-1], dtype=INDEX)
+        indices = self._workspace.get("indices", int(indptr[-1]), INDEX)
         _jit.compact_rows(buf, indptr, indices)
         self.indptr, self.indices = indptr, indices
-        self.x_ref = x.copy()
+        self.x_ref = self._workspace.get("x_ref", x.size, x.dtype).reshape(x.shape)
+        self.x_ref[...] = x
         self.builds += 1
         self.valid = True
 

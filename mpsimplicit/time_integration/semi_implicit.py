@@ -122,7 +122,8 @@ def pressure_system(model, n_star, n_old, surface, dt):
     s = model.state
     shift = model.rho * model.compressibility / dt**2
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
-                      shift, kind_lap=model.lap_kind, coef=model.lap_coef)
+                      shift, kind_lap=model.lap_kind, coef=model.lap_coef,
+                      workspace=model.workspace)
     if model.c_amg is not None:
         # assembled only when the solver builds a new hierarchy
         system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,

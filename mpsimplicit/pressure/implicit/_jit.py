@@ -1,8 +1,8 @@
 """Compiled assembly of the PPE matrix straight into CSR arrays.
 
 Row ``r`` belongs to particle ``rows[r]`` (an unknown: fluid or wall, not on the surface);
-``unk[j]`` is the unknown index of particle ``j`` or -1. ``in_ppe[j]`` marks fluid and wall
-particles (dummies take no part). With ``a_ij = coef * K_ij`` (``K`` the Laplacian kernel,
+``code[j]`` is the unknown index of particle ``j``, or marks it as a surface particle or
+one outside the PPE (dummies take no part). With ``a_ij = coef * K_ij`` (``K`` the Laplacian kernel,
 the weight by default) the row reads
 ``(shift + sum_{j in ppe} a_ij) p_i - sum_{j unknown} a_ij p_j``: the assembled matrix is
 ``-lap`` (plus an optional compressibility shift), symmetric positive definite when every
@@ -15,40 +15,57 @@ from ...neighbors._jit import dist2
 from ...weights._jit import laplacian_kernel
 
 
+#: ``code[j]`` of a particle that is no unknown: a surface (Dirichlet) particle, which adds
+#: to the diagonal only, or one outside the PPE (a dummy), which is skipped
+DIRICHLET = np.uint32(0xFFFFFFFE)
+OUTSIDE = np.uint32(0xFFFFFFFF)
+
+
 @njit(cache=True, parallel=True)
-def fill_rows(rows, x, indptr, indices, unk, in_ppe, period, re, wkind, lkind, coef, shift,
+def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, shift,
               slot, a_indices, a_data, row_nnz):
-    """One pass over the neighbour pairs: row ``r`` is written from ``slot[r]`` on (room for
-    all its neighbours plus the diagonal), in column order, and its length goes to
-    ``row_nnz[r]``; :func:`compact` then closes the gaps."""
+    """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
+    ``slot[r]`` on (room for all its neighbours plus the diagonal), in column order, and
+    its length goes to ``row_nnz[r]``; :func:`compact` then closes the gaps. ``code[j]`` is
+    the unknown index of particle ``j``, or :data:`DIRICHLET` / :data:`OUTSIDE`.
+
+    Every index here is unsigned (``rows``, ``code``, the write position), so no load or
+    store pays Numba's negative-index test: 40k dam break, 1.7M nonzeros, one process,
+    interleaved, against signed ``rows``, ``unk`` and position and a separate ``in_ppe``
+    load: 11.5 / 8.7 -> 9.4 / 7.0 ms."""
     re2 = re * re
+    one = np.uint64(1)
     for r in prange(rows.size):
         i = rows[r]
-        pos = slot[r]
-        diag_pos = -1
+        start = np.uint64(slot[r])
+        pos = start
+        diag_pos = start
+        placed = False
         diag = shift
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            if not in_ppe[j]:
+            u = code[j]
+            if u == OUTSIDE:
                 continue
             r2 = dist2(x, i, j, period)
             if r2 >= re2:
                 continue
             a = coef * laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
             diag += a
-            if unk[j] >= 0:
-                if diag_pos < 0 and j > i:
+            if u != DIRICHLET:
+                if not placed and j > i:
                     diag_pos = pos
-                    pos += 1
-                a_indices[pos] = unk[j]
+                    placed = True
+                    pos += one
+                a_indices[pos] = u
                 a_data[pos] = -a
-                pos += 1
-        if diag_pos < 0:
+                pos += one
+        if not placed:
             diag_pos = pos
-            pos += 1
+            pos += one
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
-        row_nnz[r] = pos - slot[r]
+        row_nnz[r] = pos - start
 
 
 @njit(cache=True, parallel=True)

@@ -15,6 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ...particles import DUMMY
+from ...workspace import Workspace
 from . import _jit
 
 
@@ -30,7 +31,7 @@ class PPESystem:
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
-             coef: float | None = None) -> PPESystem:
+             coef: float | None = None, workspace: Workspace | None = None) -> PPESystem:
     """Build the PPE matrix for the non-surface fluid and wall particles.
 
     Parameters
@@ -39,31 +40,42 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     surface : (N,) bool free-surface (Dirichlet) flags; weight, c : weight function and the
     Laplacian's lattice constants; shift : extra diagonal (compressibility), 1/m^2;
     kind_lap, coef : Laplacian kernel variant (``weights.LAPLACIANS``) and its lattice
-    coefficient (default: the weight kernel, ``2d/(lambda n0)``).
+    coefficient (default: the weight kernel, ``2d/(lambda n0)``); workspace : where the
+    large arrays come from (:mod:`mpsimplicit.workspace`). The matrix then lives in the
+    workspace's arrays and is overwritten by the next assembly with the same workspace;
+    without one, every array is new.
     """
+    ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
     is_unknown = in_ppe & ~surface
     rows = np.flatnonzero(is_unknown).astype(np.int64)
+    m = rows.size
+    if m >= 2**31:
+        raise ValueError(f"{m} PPE unknowns exceed the matrix's 32-bit index range")
     unknown = np.full(kind.size, -1, dtype=np.int64)
-    unknown[rows] = np.arange(rows.size)
+    unknown[rows] = np.arange(m)
+    # what each particle is to the kernel, unsigned (no wrap-around test on the load)
+    code = ws.get("code", kind.size, np.uint32)
+    code[:] = _jit.OUTSIDE
+    code[in_ppe] = _jit.DIRICHLET
+    code[rows] = np.arange(m, dtype=np.uint32)
     # one pass over the pairs into slots sized by the neighbour rows, then packed
-    slot = np.zeros(rows.size + 1, dtype=np.int64)
+    slot = ws.get("slot", m + 1, np.int64)
+    slot[0] = 0
     np.cumsum(neighbors.indptr[rows + 1] - neighbors.indptr[rows] + 1, out=slot[1:])
-    s_indices = np.empty(slot[-1], dtype=np.int32)
-    s_data = np.empty(slot[-1])
-    row_nnz = np.empty(rows.size, dtype=np.int64)
+    s_indices = ws.get("slot_indices", int(slot[-1]), np.int32)
+    s_data = ws.get("slot_data", int(slot[-1]), np.float64)
+    row_nnz = ws.get("row_nnz", m, np.int64)
     if coef is None:
         coef = 2.0 * x.shape[1] / (c.lam * c.n0)
-    _jit.fill_rows(rows, x, neighbors.indptr, neighbors.indices, unknown, in_ppe,
+    _jit.fill_rows(rows.astype(np.uint32), x, neighbors.indptr, neighbors.indices, code,
                    neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
-                   float(shift), slot,
-                   s_indices, s_data, row_nnz)
-    a_indptr = np.zeros(rows.size + 1, dtype=np.int32)
+                   float(shift), slot, s_indices, s_data, row_nnz)
+    a_indptr = np.zeros(m + 1, dtype=np.int32)
     np.cumsum(row_nnz, out=a_indptr[1:])
-    a_indices = np.empty(a_indptr[-1], dtype=np.int32)
-    a_data = np.empty(a_indptr[-1])
+    a_indices = ws.get("indices", int(a_indptr[-1]), np.int32)
+    a_data = ws.get("data", int(a_indptr[-1]), np.float64)
     _jit.compact(slot, s_indices, s_data, a_indptr, a_indices, a_data)
-    m = rows.size
-    A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m))
+    A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
     return PPESystem(A, rows, unknown)

@@ -292,7 +292,8 @@ class AMGCG:
         rebuilt = self._needs_rebuild(ids, A.shape[0])
         if rebuilt:
             H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
-            self._build(A if H is None else H, ids)
+            # a copy of A: A may live in a workspace that the next assembly overwrites
+            self._build(A.copy() if H is None else H, ids)
         known, target, dinv = self._map(A, ids)
         t1 = time.perf_counter()
         x, it, converged = pcg(A, b, self.hierarchy, (known, target, dinv), x0,
