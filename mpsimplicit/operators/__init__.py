@@ -37,7 +37,14 @@ class Geometry:
 
 
 def _rows(rows, n):
-    return np.arange(n, dtype=np.int64) if rows is None else np.asarray(rows, dtype=np.int64)
+    """The rows a kernel computes, unsigned: Numba indexes with a signed integer through a
+    negative-index test, which the row's loads would pay (``neighbors/cell_list.py``)."""
+    if rows is None:
+        return np.arange(n, dtype=np.uint32)
+    rows = np.asarray(rows)
+    if rows.size and rows.min() < 0:
+        raise ValueError("row indices must be non-negative")
+    return rows.astype(np.uint32, copy=False)
 
 
 def number_density(g: Geometry, weight: WeightFunction, re: float, rows=None) -> np.ndarray:

@@ -66,9 +66,14 @@ def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, ou
     rmin2 = (R_GUARD * re) ** 2
     for r in prange(rows.size):
         i = rows[r]
-        ref = phi[i]
-        for k in range(d):
-            out[i, k] = 0.0
+        phi_i = phi[i]
+        ref = phi_i
+        # the sums accumulate in scalars, written once per row (same additions in the same
+        # order as into ``out``): 40k dam break, one process, interleaved, the same bits,
+        # with ``rows`` unsigned: 4.4-5.3 -> 4.0-4.1 ms
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
         e0 = 0.0
         e1 = 0.0
         e2 = 0.0
@@ -81,26 +86,26 @@ def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, ou
             if phi[j] < ref:
                 ref = phi[j]
             f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-            dphi = phi[j] - phi[i]
+            dphi = phi[j] - phi_i
             e = f * dx
-            out[i, 0] += dphi * e
+            g0 += dphi * e
             e0 += e
             e = f * dy
-            out[i, 1] += dphi * e
+            g1 += dphi * e
             e1 += e
             if d == 3:
                 e = f * dz
-                out[i, 2] += dphi * e
+                g2 += dphi * e
                 e2 += e
         if use_min:
-            shift = phi[i] - ref
-            out[i, 0] += shift * e0
-            if d > 1:
-                out[i, 1] += shift * e1
-            if d > 2:
-                out[i, 2] += shift * e2
-        for k in range(d):
-            out[i, k] *= coef
+            shift = phi_i - ref
+            g0 += shift * e0
+            g1 += shift * e1
+            g2 += shift * e2
+        out[i, 0] = g0 * coef
+        out[i, 1] = g1 * coef
+        if d == 3:
+            out[i, 2] = g2 * coef
 
 
 @njit(cache=True, parallel=True)

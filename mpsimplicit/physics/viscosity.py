@@ -59,8 +59,12 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
     variable = np.ndim(nu) > 0
     mu = np.asarray(nu, dtype=float) if variable else np.zeros(1)
     if no_slip:
-        _jit.viscous_no_slip(np.asarray(rows, dtype=np.int64), geom.x, u, kind, geom.indptr,
-                             geom.indices, geom.period, c_lap.re, weight.code, int(lap_kind),
+        plane = np.empty(n, dtype=np.int64)
+        depth = np.empty(n)
+        _jit.wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
+        _jit.viscous_no_slip(np.asarray(rows, dtype=np.uint32), geom.x, u, plane, depth,
+                             geom.indptr, geom.indices, geom.period, c_lap.re, weight.code,
+                             int(lap_kind),
                              coef, walls.point, walls.normal, float(d_min), mu, variable,
                              log_law, float(nu_molecular), out)
     else:
