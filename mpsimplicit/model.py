@@ -137,9 +137,10 @@ class Model:
     # -- bookkeeping ---------------------------------------------------------------------
     @property
     def fluid_rows(self) -> np.ndarray:
-        """Indices of fluid particles (cached until the particle set changes)."""
+        """Indices of fluid particles (cached until the particle set changes), unsigned as
+        the compiled kernels take them (``neighbors/cell_list.py``)."""
         if self._fluid_rows is None or self._fluid_rows_n != self.state.n:
-            self._fluid_rows = np.flatnonzero(self.state.kind == FLUID).astype(np.int64)
+            self._fluid_rows = np.flatnonzero(self.state.kind == FLUID).astype(np.uint32)
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
 

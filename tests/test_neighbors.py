@@ -53,6 +53,22 @@ def test_skin_reuse_keeps_all_pairs(rng):
     assert nl.update(y + 0.02) is True       # moved past skin/2: rebuilt
 
 
+def test_far_flown_particle_is_a_blow_up_not_a_huge_grid(rng):
+    # one particle thrown 1e9 m away inside a step: the search stops with BlowUpError
+    # instead of allocating ~1e17 cells; non-finite positions likewise
+    from mpsimplicit.errors import BlowUpError
+
+    x = rng.random((500, 2))
+    nl = NeighborList(0.05, 0.01, np.zeros(2))
+    nl.build(x)
+    x[7] = (1e9, 0.5)
+    with pytest.raises(BlowUpError, match="search cells"):
+        nl.build(x)
+    x[7] = (np.nan, 0.5)
+    with pytest.raises(BlowUpError, match="non-finite"):
+        nl.build(x)
+
+
 def test_short_period_rejected():
     with pytest.raises(ValueError, match="periodic length"):
         NeighborList(0.05, 0.0, np.array([0.1, 0.0]))

@@ -24,6 +24,7 @@ import itertools
 
 import numpy as np
 
+from ..errors import BlowUpError
 from ..parameters import ConfigError
 from ..workspace import Workspace
 
@@ -57,6 +58,12 @@ class NeighborList:
     #: Measured at 43k particles (40k dam break, one process, interleaved): a build 46 ms
     #: with s = 1 and 34 ms with s = 2, the same list; s = 3 was slower than both.
     SUBCELLS = 2
+
+    #: a grid with more cells than this per particle means particles have flown far from
+    #: the flow (a blow-up inside a step, before the step's health check): the search stops
+    #: with :class:`BlowUpError` rather than allocate the grid. The bundled cases have
+    #: 0.2-1.4 cells per particle (the 40k dam break 1.4: its tank box is mostly air).
+    MAX_CELLS_PER_PARTICLE = 64
 
     def __init__(self, re_max: float, skin: float, period, period_lo=None, spacing=None):
         self.re_max = float(re_max)
@@ -144,8 +151,19 @@ class NeighborList:
             else:
                 lo[k] = x[:, k].min() if n else 0.0
                 span = (x[:, k].max() - lo[k]) if n else 0.0
+                if not np.isfinite(span):
+                    raise BlowUpError(f"non-finite particle positions on axis {k}: the "
+                                      f"particle state has broken down (a smaller time step "
+                                      f"or cfl may help)")
                 cell[k] = self.cutoff / self.SUBCELLS
-                ncell[k] = max(1, int(span // cell[k]) + 1)
+                ncell[k] = max(1, int(min(span // cell[k], 2.0**62)) + 1)
+        total = float(np.prod(ncell.astype(float)))
+        if total > max(self.MAX_CELLS_PER_PARTICLE * n, 2.0**20):
+            raise BlowUpError(
+                f"the particles spread over {total:.3g} search cells for {n} particles "
+                f"(extent {np.round(x.max(axis=0) - x.min(axis=0), 3).tolist()} m): some "
+                f"have flown far from the flow, a blow-up (a smaller time step or cfl may "
+                f"help)")
         return lo, cell, ncell, self.period
 
     def build(self, x: np.ndarray):

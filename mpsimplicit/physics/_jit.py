@@ -40,6 +40,16 @@ def collide(rows, x, u, kind, indptr, indices, period, dist, restitution, dt, u_
 
 
 @njit(cache=True, parallel=True)
+def copy_rows(rows, src, dst):
+    """``dst[i] = src[i]`` for ``i`` in ``rows`` (2-D arrays): the collision result copied
+    back, without the gather and scatter of ``dst[rows] = src[rows]``."""
+    for r in prange(rows.size):
+        i = rows[r]
+        for k in range(src.shape[1]):
+            dst[i, k] = src[i, k]
+
+
+@njit(cache=True, parallel=True)
 def bounce(rows, x, u, point, normal, lo, hi, depth, restitution):
     """Reflect particles that crossed a plane wall (position mirrored, normal velocity
     reversed with ``restitution``). Plane ``p`` applies inside the box ``lo[p]..hi[p]``
@@ -125,7 +135,8 @@ def wall_planes(x, kind, point, normal, plane, depth):
 
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind, lkind,
-                    coef, point, normal, d_min, mu, variable, log_law, nu_mol, out):
+                    coef, point, normal, d_min, mu, variable, log_law, nu_mol, scale,
+                    out):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
@@ -135,7 +146,9 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind
     ``K`` is the Laplacian kernel ``lkind``; ``mu_ij = 1`` unless ``variable``, then the
     harmonic mean of ``mu`` between fluid particles and ``mu_i`` across the wall. With
     ``log_law`` (needs ``variable``) the coefficient across plane ``k`` is
-    ``max(mu_i, log_law_viscosity(|u_i,t|, d_i, nu_mol))``, once per row and plane.
+    ``max(mu_i, log_law_viscosity(|u_i,t|, d_i, nu_mol))``, once per row and plane. The
+    sum times ``coef`` is multiplied by ``scale`` (the constant viscosity; 1 with
+    ``variable``) on the way out.
 
     Measured at 43k particles (40k dam break, one process, interleaved, the same bits),
     against the plane search per wall pair and signed rows: 12.3-14.6 -> 9.8-11.2 ms."""
@@ -196,10 +209,10 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind
             a1 += f * ui1
             if m == 3:
                 a2 += f * ui2
-        out[i, 0] = a0 * coef
-        out[i, 1] = a1 * coef
+        out[i, 0] = a0 * coef * scale
+        out[i, 1] = a1 * coef * scale
         if m == 3:
-            out[i, 2] = a2 * coef
+            out[i, 2] = a2 * coef * scale
 
 
 @njit(cache=True, parallel=True)

@@ -10,9 +10,10 @@ from . import _jit
 
 def apply(state, rows, neighbors, distance: float, restitution: float, dt: float):
     """Update ``state.u`` and ``state.x`` of ``rows`` in place."""
-    u_new = state.u.copy()
-    x_new = state.x.copy()
+    rows = np.asarray(rows).astype(np.uint32, copy=False)
+    u_new = np.empty_like(state.u)      # only the rows are written and read back
+    x_new = np.empty_like(state.x)
     _jit.collide(rows, state.x, state.u, state.kind, neighbors.indptr, neighbors.indices,
                  neighbors.period, distance, restitution, dt, u_new, x_new)
-    state.u[rows] = u_new[rows]
-    state.x[rows] = x_new[rows]
+    _jit.copy_rows(rows, u_new, state.u)
+    _jit.copy_rows(rows, x_new, state.x)

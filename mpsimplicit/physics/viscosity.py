@@ -66,10 +66,11 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
                              geom.indptr, geom.indices, geom.period, c_lap.re, weight.code,
                              int(lap_kind),
                              coef, walls.point, walls.normal, float(d_min), mu, variable,
-                             log_law, float(nu_molecular), out)
-    else:
-        ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
-                      mu=mu if variable else None)
+                             log_law, float(nu_molecular), 1.0 if variable else float(nu),
+                             out)
+        return out
+    ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
+                  mu=mu if variable else None)
     if not variable:
         out[rows] *= nu
     return out

@@ -21,6 +21,7 @@ from ..physics import collision, shifting, turbulence, viscosity
 from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
 from ..pressure.implicit.solver import SolveResult
 from ..pressure.weakly_compressible import tait
+from . import _jit
 
 
 @dataclass
@@ -106,8 +107,7 @@ def explicit_acceleration(model, fluid):
 def predict(model, acc, dt, fluid):
     """``u* = u + dt a``, ``x* = x + dt u*``; returns ``u*`` of all particles."""
     s = model.state
-    s.u[fluid] += dt * acc[fluid]
-    s.x[fluid] += dt * s.u[fluid]
+    _jit.predict(fluid, s.u, s.x, acc, dt)
     return s.u.copy()
 
 
@@ -184,8 +184,7 @@ def correct(model, dt, fluid, u_star):
     s = model.state
     grad = ops.gradient(model.geometry(), s.p, model.weight, model.c_gradient, rows=fluid,
                         minimum=True, variant=model.gradient)
-    s.u[fluid] -= (dt / model.rho) * grad[fluid]
-    s.x[fluid] += dt * (s.u[fluid] - u_star[fluid])
+    _jit.correct(fluid, s.u, s.x, grad, u_star, dt / model.rho, dt)
 
 
 def collide(model, dt, fluid):

@@ -165,6 +165,23 @@ def _dot(a, b):
 
 
 @njit(cache=True)
+def norm(a):
+    """Euclidean norm, summed in order. Not NumPy's: its BLAS call right after a parallel
+    kernel waits for the kernel's spinning worker threads to yield the cores, and took
+    2.5-3.3 ms a call in the 40k step (two a solve) against 0.03 ms here."""
+    return np.sqrt(_dot(a, a))
+
+
+@njit(cache=True)
+def residual_norm(ptr, idx, val, x, b, work):
+    """``||b - A x||`` (``work``: a scratch vector of ``b``'s size)."""
+    _spmv(ptr, idx, val, x, work)
+    for i in range(b.size):
+        work[i] = b[i] - work[i]
+    return norm(work)
+
+
+@njit(cache=True)
 def precondition(h, known, target, dinv, hb, hz, r, z):
     """``z = M r``, in CG and for callers outside it. Without a map (``dinv`` empty) the
     V-cycle applies directly; otherwise ``z = S^T V S r + D_u^{-1} r`` on the unknowns the

@@ -285,7 +285,8 @@ class AMGCG:
         ``ids``: a stable label (the particle id) of each row, which lets the hierarchy be
         reused over later solves; without it every solve builds its own.
         """
-        nb = float(np.linalg.norm(b))
+        b = np.ascontiguousarray(b, dtype=float)
+        nb = float(_pcg.norm(b))
         if A.shape[0] == 0 or nb == 0.0:
             return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
         t0 = time.perf_counter()
@@ -299,7 +300,9 @@ class AMGCG:
         x, it, converged = pcg(A, b, self.hierarchy, (known, target, dinv), x0,
                                max(self.rtol * nb, self.atol), self.maxiter)
         t2 = time.perf_counter()
-        res = float(np.linalg.norm(b - A @ x)) / nb
+        A = sp.csr_matrix(A)
+        res = float(_pcg.residual_norm(*_unsigned(A), np.ascontiguousarray(A.data, float),
+                                       x, b, np.empty(b.size))) / nb
         self.age += 1
         if self.reference_iterations < 0:
             self.reference_iterations = it
