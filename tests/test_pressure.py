@@ -169,35 +169,60 @@ def test_reuse_rule_rebuilds_after_extra_iterations_and_low_coverage():
     assert every.rebuilds == 2
 
 
-def _reference_vcycle(levels, b):
+def _reference_vcycle(levels, b, blocks=None):
     """The V-cycle written out level by level with pyamg's own smoothers and a dense
-    coarse solve: what the compiled cycle must reproduce."""
+    coarse solve: what the compiled cycle must reproduce. With ``blocks[k] > 1`` level
+    ``k`` is smoothed by block Gauss-Seidel instead, written with triangular solves:
+    ``x = M^-1 b`` before the coarse correction and ``x += M^-T (b - A x)`` after it, ``M``
+    the block-diagonal part of the lower triangle of ``A`` over ``blocks[k]`` equal,
+    contiguous row blocks."""
     from pyamg.relaxation.relaxation import gauss_seidel
+    from scipy.sparse.linalg import spsolve_triangular
+
+    def bounds(n, nb):
+        return [(q * n // nb, (q + 1) * n // nb) for q in range(nb)]
+
+    def block_solve(A, rhs, nb, lower):
+        out = np.empty_like(rhs)
+        for lo, hi in bounds(A.shape[0], nb):
+            Abb = A[lo:hi, lo:hi]
+            T = sp.tril(Abb, format="csr") if lower else sp.triu(Abb, format="csr")
+            out[lo:hi] = spsolve_triangular(T, rhs[lo:hi], lower=lower)
+        return out
 
     def cycle(k, rhs):
         A = sp.csr_matrix(levels[k].A)
         if k == len(levels) - 1:
             return np.linalg.solve(A.toarray(), rhs)
-        x = np.zeros_like(rhs)
-        gauss_seidel(A, x, rhs, iterations=1, sweep="forward")
+        nb = 1 if blocks is None else int(blocks[k])
+        if nb == 1:
+            x = np.zeros_like(rhs)
+            gauss_seidel(A, x, rhs, iterations=1, sweep="forward")
+        else:
+            x = block_solve(A, rhs, nb, lower=True)
         x += sp.csr_matrix(levels[k].P) @ cycle(k + 1, sp.csr_matrix(levels[k].R)
                                                 @ (rhs - A @ x))
-        gauss_seidel(A, x, rhs, iterations=1, sweep="backward")
+        if nb == 1:
+            gauss_seidel(A, x, rhs, iterations=1, sweep="backward")
+        else:
+            x += block_solve(A, rhs - A @ x, nb, lower=False)
         return x
 
     return cycle(0, b)
 
 
 @pytest.mark.parametrize("l0", [0.0025, 0.05])
-def test_compiled_vcycle_equals_the_level_by_level_cycle(l0):
-    """The compiled V-cycle (three levels at l0 = 0.0025 m, a single dense level at
-    0.05 m) gives pyamg's forward/backward Gauss-Seidel cycle to rounding, and is a
-    symmetric positive definite operator."""
+def test_compiled_vcycle_equals_the_level_by_level_cycle(l0, monkeypatch):
+    """The compiled V-cycle with serial sweeps (three levels at l0 = 0.0025 m, a single
+    dense level at 0.05 m) gives pyamg's forward/backward Gauss-Seidel cycle to rounding,
+    and is a symmetric positive definite operator."""
     from mpsimplicit.pressure.implicit.solver import Hierarchy
 
+    monkeypatch.setattr(Hierarchy, "MAX_BLOCKS", 1)
     _, _, system = tank_system(l0=l0)
     h = Hierarchy(system.A)
     assert (len(h.levels) >= 3) == (l0 == 0.0025) and (len(h.levels) == 1) == (l0 == 0.05)
+    assert np.all(h.blocks == 1)
     rng = np.random.default_rng(11)
     b = rng.random(system.A.shape[0])
     ref = _reference_vcycle(h.levels, b)
@@ -205,6 +230,34 @@ def test_compiled_vcycle_equals_the_level_by_level_cycle(l0):
     u, v = rng.random((2, b.size))
     assert abs(u @ h.apply(v) - v @ h.apply(u)) <= 1e-11 * abs(u @ h.apply(v))
     assert u @ h.apply(u) > 0
+
+
+def test_block_smoothed_vcycle_equals_its_reference_and_is_spd():
+    """With parallel block Gauss-Seidel on the fine level (29k rows: 7 blocks) the
+    compiled cycle equals the same cycle written with triangular block solves, is
+    symmetric positive definite, and CG with it needs no more iterations than with the
+    serial sweeps."""
+    from mpsimplicit.pressure.implicit.solver import Hierarchy
+
+    _, _, system = tank_system(l0=0.0025)
+    h = Hierarchy(system.A)
+    assert h.blocks[0] == 7 and np.all(h.blocks[1:] == 1)
+    rng = np.random.default_rng(12)
+    b = rng.random(system.A.shape[0])
+    ref = _reference_vcycle(h.levels, b, h.blocks)
+    assert np.abs(h.apply(b) - ref).max() <= 1e-11 * np.abs(ref).max()
+    u, v = rng.random((2, b.size))
+    assert abs(u @ h.apply(v) - v @ h.apply(u)) <= 1e-11 * abs(u @ h.apply(v))
+    assert u @ h.apply(u) > 0
+    blocked = AMGCG(rtol=1e-8).solve(system.A, b)[1]
+    serial_blocks = Hierarchy.MAX_BLOCKS
+    try:
+        Hierarchy.MAX_BLOCKS = 1
+        serial = AMGCG(rtol=1e-8).solve(system.A, b)[1]
+    finally:
+        Hierarchy.MAX_BLOCKS = serial_blocks
+    assert blocked.converged and serial.converged
+    assert blocked.iterations <= serial.iterations
 
 
 def test_compiled_cg_solution_equals_a_direct_solve():
@@ -220,13 +273,14 @@ def test_compiled_cg_solution_equals_a_direct_solve():
 
 
 def test_compiled_cg_does_not_depend_on_the_thread_count():
-    """Row-parallel loops write each row from one thread in a fixed order and the dot
-    products are serial, so one thread and all threads give the same bits."""
+    """Row-parallel loops write each row from one thread in a fixed order, the smoother's
+    blocks are set by the level sizes and the dot products are serial, so one thread and
+    all threads give the same bits."""
     import numba
 
     if numba.config.NUMBA_NUM_THREADS < 2:
         pytest.skip("needs two threads")
-    _, _, system = tank_system(l0=0.005)
+    _, _, system = tank_system(l0=0.0025)    # 29k rows: the block smoother in use
     b = np.random.default_rng(8).random(system.A.shape[0])
     before = numba.get_num_threads()
     try:

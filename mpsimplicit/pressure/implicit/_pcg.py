@@ -12,8 +12,16 @@ with the rows split over the two cores.
 
 Row-parallel loops (``prange``) are used where every row is written by one thread in a
 fixed order (products, residuals, restriction and prolongation), so the result does not
-depend on the number of threads. Gauss-Seidel sweeps and dot products stay serial: the
-former are sequential by nature, the latter are short and keep their summation order.
+depend on the number of threads. Gauss-Seidel is sequential by nature: the large levels
+are swept as a fixed number of contiguous row blocks in parallel (block, or hybrid,
+Gauss-Seidel: each block sweeps its own rows in order and takes the other blocks' values
+from before the sweep), the small levels serially. The block count comes from the level
+size, never the thread count. Dot products stay serial: they are short and keep their
+summation order.
+
+Measured on the 40k PPE, 25 solves interleaved in one process: the serial sweeps 36.0 ms
+a solve (median; V-cycle 1.33 ms), 2 / 4 / 8 blocks 30.1 / 29.3 / 29.6 ms (V-cycle 0.96
+ms), the same 17 iterations.
 
 Measured on that PPE, in one process: a V-cycle 1.42 ms against 2.07 ms level by level
 through pyamg's smoothers, and the whole solve (17 iterations to 1e-8) 33.7 ms against
@@ -91,6 +99,85 @@ def gauss_seidel_backward(ptr, idx, val, x, b):
 
 
 @njit(cache=True, inline="always")
+def _block(blk, n, nblocks):
+    """Rows ``lo .. hi-1`` of block ``blk`` of ``nblocks`` equal, contiguous blocks."""
+    return blk * n // nblocks, (blk + 1) * n // nblocks
+
+
+@njit(cache=True, parallel=True)
+def gauss_seidel_forward_blocks_from_zero(ptr, idx, val, upper, diag, x, b, nblocks):
+    """Forward block Gauss-Seidel from ``x = 0`` (a hybrid sweep): the rows fall into
+    ``nblocks`` contiguous blocks, each swept in order with the values of its own rows;
+    the other blocks' values are the old ones, zero here, so their entries are skipped.
+    That is ``x = M^-1 b`` with ``M`` the block-diagonal part of ``D + L``, and the blocks
+    run in parallel. A zero diagonal leaves ``x_i = 0``, as the serial sweep does."""
+    n = b.size
+    for blk in prange(nblocks):
+        lo, hi = _block(blk, n, nblocks)
+        for i in range(lo, hi):
+            s = b[i]
+            d = diag[i]
+            stop = upper[i] - 1 if d != 0.0 else upper[i]
+            start = ptr[i]
+            if start < stop and idx[start] < lo:      # a row reaching into earlier blocks
+                for k in range(start, stop):
+                    j = idx[k]
+                    if j >= lo:
+                        s -= val[k] * x[j]
+            else:                                     # the whole lower part in the block
+                for k in range(start, stop):
+                    s -= val[k] * x[idx[k]]
+            x[i] = s / d if d != 0.0 else 0.0
+
+
+@njit(cache=True, parallel=True)
+def gauss_seidel_backward_blocks(ptr, idx, val, diag, x, b, x_old, nblocks):
+    """Backward block Gauss-Seidel, the transpose of
+    :func:`gauss_seidel_forward_blocks_from_zero`: ``x += M^-T (b - A x)``. Each block
+    sweeps its rows backwards with the values of its own rows as they are updated and the
+    other blocks' values from before the sweep (copied to ``x_old``), so no block reads
+    what another writes and the result does not depend on the number of threads."""
+    n = b.size
+    for i in prange(n):
+        x_old[i] = x[i]
+    for blk in prange(nblocks):
+        lo, hi = _block(blk, n, nblocks)
+        for ii in range(hi - lo):
+            i = hi - 1 - ii
+            d = diag[i]
+            if d == 0.0:
+                continue
+            s = b[i]
+            start = ptr[i]
+            stop = ptr[i + 1]
+            if start < stop and (idx[start] < lo or idx[stop - 1] >= hi):
+                for k in range(start, stop):      # a row reaching into other blocks
+                    j = idx[k]
+                    if j == i:
+                        continue
+                    if lo <= j < hi:
+                        s -= val[k] * x[j]
+                    else:
+                        s -= val[k] * x_old[j]
+            else:                                 # the whole row in the block (most rows)
+                for k in range(start, stop):
+                    j = idx[k]
+                    if j != i:
+                        s -= val[k] * x[j]
+            x[i] = s / d
+
+
+@njit(cache=True, parallel=True)
+def _residual(ptr, idx, val, x, b, r):
+    """``r = b - A x``, row-parallel."""
+    for i in prange(b.size):
+        s = b[i]
+        for k in range(ptr[i], ptr[i + 1]):
+            s -= val[k] * x[idx[k]]
+        r[i] = s
+
+
+@njit(cache=True, inline="always")
 def _vectors(lv, v_off, rhs, sol, b0, z0):
     """Right-hand side and solution of level ``lv`` (level 0: the caller's)."""
     if lv == 0:
@@ -107,9 +194,12 @@ def _csr(lv, ptr, idx, val, po, no):
 @njit(cache=True)
 def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
            r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res,
-           b0, z0):
+           blocks, b0, z0):
     """One V-cycle for ``A z0 = b0`` from ``z0 = 0``: forward sweep, coarse correction,
-    backward sweep on every level; dense inverse on the coarsest.
+    backward sweep on every level; dense inverse on the coarsest. Level ``l`` is swept
+    serially when ``blocks[l] == 1`` and by ``blocks[l]`` parallel blocks otherwise
+    (:func:`gauss_seidel_forward_blocks_from_zero`); either way the backward sweep is the
+    forward one's transpose, so the cycle stays symmetric.
 
     Level ``l``'s CSR arrays are the slices ``[a_po[l]:a_po[l+1]]`` (row pointers) and
     ``[a_no[l]:a_no[l+1]]`` (columns, values) of ``a_*``, likewise for ``r_*`` (restriction)
@@ -126,9 +216,13 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
         ap, aj, ax = _csr(lv, a_ptr, a_idx, a_val, a_po, a_no)
         up = a_upper[v_off[lv]:v_off[lv + 1]]
         r = res[v_off[lv]:v_off[lv + 1]]
-        gauss_seidel_forward_from_zero(ap, aj, ax, up, a_diag[v_off[lv]:v_off[lv + 1]], x,
-                                       b, r)
-        _upper_residual(ap, aj, ax, up, x, r)
+        dg = a_diag[v_off[lv]:v_off[lv + 1]]
+        if blocks[lv] == 1:
+            gauss_seidel_forward_from_zero(ap, aj, ax, up, dg, x, b, r)
+            _upper_residual(ap, aj, ax, up, x, r)
+        else:
+            gauss_seidel_forward_blocks_from_zero(ap, aj, ax, up, dg, x, b, blocks[lv])
+            _residual(ap, aj, ax, x, b, r)
         rp, rj, rx = _csr(lv, r_ptr, r_idx, r_val, r_po, r_no)
         _spmv(rp, rj, rx, r, rhs[v_off[lv + 1]:v_off[lv + 2]])
     bc, xc = _vectors(nlev - 1, v_off, rhs, sol, b0, z0)
@@ -142,7 +236,12 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
         pp, pj, px = _csr(lv, p_ptr, p_idx, p_val, p_po, p_no)
         _add_product(pp, pj, px, sol[v_off[lv + 1]:v_off[lv + 2]], x)
         ap, aj, ax = _csr(lv, a_ptr, a_idx, a_val, a_po, a_no)
-        gauss_seidel_backward(ap, aj, ax, x, b)
+        if blocks[lv] == 1:
+            gauss_seidel_backward(ap, aj, ax, x, b)
+        else:
+            # the level's residual is spent (restricted on the way down): scratch here
+            gauss_seidel_backward_blocks(ap, aj, ax, a_diag[v_off[lv]:v_off[lv + 1]], x, b,
+                                         res[v_off[lv]:v_off[lv + 1]], blocks[lv])
 
 
 @njit(cache=True, parallel=True)
@@ -187,18 +286,18 @@ def precondition(h, known, target, dinv, hb, hz, r, z):
     V-cycle applies directly; otherwise ``z = S^T V S r + D_u^{-1} r`` on the unknowns the
     hierarchy does not know (module docstring of ``solver``)."""
     (sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx, r_val,
-     r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res) = h
+     r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, blocks, rhs, sol, res) = h
     if dinv.size == 0:
         vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
                r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol,
-               res, r, z)
+               res, blocks, r, z)
         return
     hb[:] = 0.0
     for q in range(known.size):
         hb[target[q]] = r[known[q]]
     vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
            r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res,
-           hb, hz)
+           blocks, hb, hz)
     for i in range(r.size):
         z[i] = dinv[i] * r[i]
     for q in range(known.size):

@@ -73,6 +73,11 @@ class Hierarchy:
     each side, does twice the smoothing work; on the 40k dam break's PPE it took the same 14
     CG iterations, and the solve took 57 ms against 44 ms with the single sweeps.
 
+    Levels of at least ``2 BLOCK_ROWS`` rows are swept by block Gauss-Seidel, up to
+    ``MAX_BLOCKS`` row blocks in parallel (:func:`._pcg.gauss_seidel_forward_blocks_from_zero`
+    and its transpose); on the 40k PPE that took the V-cycle from 1.33 to 0.96 ms with the
+    same 17 CG iterations.
+
     The cycle runs compiled (:mod:`._pcg`), inside the compiled CG: every level's matrix,
     restriction and prolongation are packed into flat CSR arrays with unsigned indices. It
     was earlier applied level by level through pyamg's Python-level smoothers, with the
@@ -84,6 +89,8 @@ class Hierarchy:
     PRESMOOTHER = ("gauss_seidel", {"sweep": "forward"})
     POSTSMOOTHER = ("gauss_seidel", {"sweep": "backward"})
     MAX_COARSE = 500
+    BLOCK_ROWS = 4096
+    MAX_BLOCKS = 8
 
     def __init__(self, H: sp.csr_matrix):
         # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
@@ -115,9 +122,20 @@ class Hierarchy:
         v_off = np.zeros(self.sizes.size + 1, dtype=np.int64)
         np.cumsum(self.sizes, out=v_off[1:])
         work = [np.zeros(int(v_off[-1])) for _ in range(3)]
-        self.packed = (self.sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, *work)
+        self.blocks = self.smoother_blocks(self.sizes)
+        self.packed = (self.sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, self.blocks,
+                       *work)
         self.levels = ml.levels
         self._none = np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
+
+    @classmethod
+    def smoother_blocks(cls, sizes) -> np.ndarray:
+        """Parallel blocks of each level's Gauss-Seidel sweeps: ``size // BLOCK_ROWS``, at
+        most ``MAX_BLOCKS``, 1 (the serial sweep) for the small levels. A function of the
+        sizes only, never of the thread count, so a run gives the same bits on any
+        number of threads."""
+        return np.array([max(1, min(cls.MAX_BLOCKS, int(n) // cls.BLOCK_ROWS))
+                         for n in sizes], dtype=np.int64)
 
     def apply(self, b: np.ndarray) -> np.ndarray:
         """One V-cycle for ``A z = b`` from ``z = 0``."""
