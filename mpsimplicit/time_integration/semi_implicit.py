@@ -149,7 +149,7 @@ def solve_pressure(model, system, b):
     try:
         p, result = model.solver.solve(system.A, b, x0=s.p[system.rows],
                                        hierarchy_matrix=system.hierarchy_matrix,
-                                       ids=s.id[system.rows])
+                                       ids=s.id[system.rows], diagonal=system.diagonal)
     except (RuntimeError, ArithmeticError, ValueError) as err:
         raise BlowUpError(f"the pressure solve failed ({err}); the particle distribution has "
                           f"broken down (a smaller time step or cfl may help)") from err

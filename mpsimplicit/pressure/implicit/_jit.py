@@ -23,10 +23,11 @@ OUTSIDE = np.uint32(0xFFFFFFFF)
 
 @njit(cache=True, parallel=True)
 def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, shift,
-              slot, a_indices, a_data, row_nnz):
+              slot, a_indices, a_data, row_nnz, diagonal):
     """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
     ``slot[r]`` on (room for all its neighbours plus the diagonal), in column order, and
-    its length goes to ``row_nnz[r]``; :func:`compact` then closes the gaps. ``code[j]`` is
+    its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``; :func:`compact`
+    then closes the gaps. ``code[j]`` is
     the unknown index of particle ``j``, or :data:`DIRICHLET` / :data:`OUTSIDE`.
 
     Every index here is unsigned (``rows``, ``code``, the write position), so no load or
@@ -65,6 +66,7 @@ def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, sh
             pos += one
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
+        diagonal[r] = diag
         row_nnz[r] = pos - start
 
 

@@ -292,16 +292,37 @@ def precondition(h, known, target, dinv, hb, hz, r, z):
                r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol,
                res, blocks, r, z)
         return
-    hb[:] = 0.0
-    for q in range(known.size):
-        hb[target[q]] = r[known[q]]
+    _gather(known, target, r, hb)
     vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr, r_idx,
            r_val, r_po, r_no, p_ptr, p_idx, p_val, p_po, p_no, coarse_inv, rhs, sol, res,
            blocks, hb, hz)
-    for i in range(r.size):
+    _scatter(known, target, hz, dinv, r, z)
+
+
+@njit(cache=True, parallel=True)
+def _gather(known, target, r, hb):
+    """``hb = S r``: the hierarchy's right-hand side, zero on rows no unknown maps to
+    (``target`` is one-to-one, so the parallel writes do not meet)."""
+    for i in prange(hb.size):
+        hb[i] = 0.0
+    for q in prange(known.size):
+        hb[target[q]] = r[known[q]]
+
+
+@njit(cache=True, parallel=True)
+def _scatter(known, target, hz, dinv, r, z):
+    """``z = S^T hz`` on the known unknowns, ``D^-1 r`` on the others."""
+    for i in prange(r.size):
         z[i] = dinv[i] * r[i]
-    for q in range(known.size):
+    for q in prange(known.size):
         z[known[q]] = hz[target[q]]
+
+
+@njit(cache=True, parallel=True)
+def _xpby(x, beta, y):
+    """``y = x + beta y``."""
+    for i in prange(y.size):
+        y[i] = x[i] + beta * y[i]
 
 
 @njit(cache=True)
@@ -331,7 +352,6 @@ def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z,
         precondition(h, known, target, dinv, hb, hz, r, z)
         rz_new = _dot(r, z)
         beta = rz_new / rz
-        for i in range(n):
-            p[i] = z[i] + beta * p[i]
+        _xpby(z, beta, p)
         rz = rz_new
     return maxiter, False

@@ -28,6 +28,8 @@ class PPESystem:
     unknown: np.ndarray    # (N,) unknown index of each particle, -1 if none
     #: optional AMG-only matrix on the same rows, or a function returning it (built lazily)
     hierarchy_matrix: sp.csr_matrix | Callable[[], sp.csr_matrix] | None = None
+    #: (M,) diagonal of ``A``, as the assembly computed it
+    diagonal: np.ndarray | None = None
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
@@ -66,11 +68,12 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     s_indices = ws.get("slot_indices", int(slot[-1]), np.int32)
     s_data = ws.get("slot_data", int(slot[-1]), np.float64)
     row_nnz = ws.get("row_nnz", m, np.int64)
+    diagonal = np.empty(m)
     if coef is None:
         coef = 2.0 * x.shape[1] / (c.lam * c.n0)
     _jit.fill_rows(rows.astype(np.uint32), x, neighbors.indptr, neighbors.indices, code,
                    neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
-                   float(shift), slot, s_indices, s_data, row_nnz)
+                   float(shift), slot, s_indices, s_data, row_nnz, diagonal)
     a_indptr = np.zeros(m + 1, dtype=np.int32)
     np.cumsum(row_nnz, out=a_indptr[1:])
     a_indices = ws.get("indices", int(a_indptr[-1]), np.int32)
@@ -78,4 +81,4 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     _jit.compact(slot, s_indices, s_data, a_indptr, a_indices, a_data)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
-    return PPESystem(A, rows, unknown)
+    return PPESystem(A, rows, unknown, diagonal=diagonal)

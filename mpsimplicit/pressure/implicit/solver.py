@@ -231,27 +231,34 @@ class AMGCG:
         slot[known] = self._slot[ids[known]]
         return slot
 
-    def _needs_rebuild(self, ids, n):
+    def _needs_rebuild(self, ids, n, slot=None):
+        """``slot``: :meth:`_slots` of ``ids`` when the caller has it."""
         if self.policy == "rebuild" or self.hierarchy is None or ids is None or self.failed:
             return True
         if self._slot is None or self.age >= self.max_age:
             return True
         if self.extra_iterations > self.rebuild_iterations:
             return True
-        slot = self._slots(ids)
+        slot = self._slots(ids) if slot is None else slot
         return bool(np.count_nonzero(slot >= 0) < self.min_coverage * n)
 
-    def _map(self, A, ids):
+    def _map(self, A, ids, slot=None, diagonal=None):
         """``(known, target, dinv)`` for the compiled preconditioner: the unknowns the
         hierarchy knows, their hierarchy rows, and ``1 / diag(A)`` for the Jacobi part.
-        All empty when the hierarchy's rows are ``A``'s rows (it applies directly)."""
+        All empty when the hierarchy's rows are ``A``'s rows (it applies directly).
+        ``slot`` (:meth:`_slots` of ``ids``) and ``diagonal`` (of ``A``) save recomputing
+        them when the caller has them."""
         if ids is None or (self.ids.size == ids.size and np.array_equal(self.ids, ids)):
             return self.hierarchy._none
-        slot = self._slots(np.asarray(ids, dtype=np.int64))
+        if slot is None:
+            slot = self._slots(np.asarray(ids, dtype=np.int64))
         known = np.flatnonzero(slot >= 0)
-        A = sp.csr_matrix(A)
-        dinv = np.empty(A.shape[0])
-        _pcg.inverse_diagonal(*_unsigned(A), A.data, dinv)
+        if diagonal is None:
+            A = sp.csr_matrix(A)
+            dinv = np.empty(A.shape[0])
+            _pcg.inverse_diagonal(*_unsigned(A), A.data, dinv)
+        else:
+            dinv = 1.0 / np.asarray(diagonal, dtype=float)
         return known, slot[known], dinv
 
     def preconditioner(self, A, ids):
@@ -295,25 +302,30 @@ class AMGCG:
         self.extra_iterations, self.failed = extra, bool(failed)
 
     # -- the solve -------------------------------------------------------------------------
-    def solve(self, A, b, x0=None, hierarchy_matrix=None, ids=None):
+    def solve(self, A, b, x0=None, hierarchy_matrix=None, ids=None, diagonal=None):
         """Solve ``A x = b``; returns ``(x, SolveResult)``.
 
         ``hierarchy_matrix``: the SPD matrix (same rows as ``A``) to build a hierarchy from,
         or a function returning it (called only when a rebuild is due); default ``A``.
         ``ids``: a stable label (the particle id) of each row, which lets the hierarchy be
         reused over later solves; without it every solve builds its own.
+        ``diagonal``: ``A``'s diagonal if the caller has it (the assembly does).
         """
         b = np.ascontiguousarray(b, dtype=float)
         nb = float(_pcg.norm(b))
         if A.shape[0] == 0 or nb == 0.0:
             return np.zeros(A.shape[0]), SolveResult(0, 0.0, True, 0.0, 0.0)
         t0 = time.perf_counter()
-        rebuilt = self._needs_rebuild(ids, A.shape[0])
+        ids = None if ids is None else np.asarray(ids, dtype=np.int64)
+        slot = (self._slots(ids) if ids is not None and self._slot is not None
+                and self.hierarchy is not None else None)
+        rebuilt = self._needs_rebuild(ids, A.shape[0], slot)
         if rebuilt:
             H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
             # a copy of A: A may live in a workspace that the next assembly overwrites
             self._build(A.copy() if H is None else H, ids)
-        known, target, dinv = self._map(A, ids)
+            slot = None
+        known, target, dinv = self._map(A, ids, slot, diagonal)
         t1 = time.perf_counter()
         x, it, converged = pcg(A, b, self.hierarchy, (known, target, dinv), x0,
                                max(self.rtol * nb, self.atol), self.maxiter)
