@@ -39,11 +39,11 @@ def collide(rows, x, u, kind, indptr, indices, period, dist, restitution, dt, u_
             x_out[i, k] = x[i, k] + dt * (u_out[i, k] - u[i, k])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def copy_rows(rows, src, dst):
     """``dst[i] = src[i]`` for ``i`` in ``rows`` (2-D arrays): the collision result copied
     back, without the gather and scatter of ``dst[rows] = src[rows]``."""
-    for r in prange(rows.size):
+    for r in range(rows.size):
         i = rows[r]
         for k in range(src.shape[1]):
             dst[i, k] = src[i, k]
@@ -118,13 +118,13 @@ def log_law_viscosity(ut, y, nu):
     return max(nu, us * us * y / ut)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def wall_planes(x, kind, point, normal, plane, depth):
     """For every wall and dummy particle ``j``: the plane it lies behind, nearest first
     (``plane[j]``, -1 if none: it then counts as an ordinary neighbour) and its depth
     behind it (``depth[j]``). Fluid particles get -1. One pass, so that the viscous kernel
     does not search the planes for every wall pair."""
-    for j in prange(x.shape[0]):
+    for j in range(x.shape[0]):
         k = -1
         dj = 0.0
         if kind[j] != 0:

@@ -299,29 +299,28 @@ def precondition(h, known, target, dinv, hb, hz, r, z):
     _scatter(known, target, hz, dinv, r, z)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _gather(known, target, r, hb):
-    """``hb = S r``: the hierarchy's right-hand side, zero on rows no unknown maps to
-    (``target`` is one-to-one, so the parallel writes do not meet)."""
-    for i in prange(hb.size):
+    """``hb = S r``: the hierarchy's right-hand side, zero on rows no unknown maps to."""
+    for i in range(hb.size):
         hb[i] = 0.0
-    for q in prange(known.size):
+    for q in range(known.size):
         hb[target[q]] = r[known[q]]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _scatter(known, target, hz, dinv, r, z):
     """``z = S^T hz`` on the known unknowns, ``D^-1 r`` on the others."""
-    for i in prange(r.size):
+    for i in range(r.size):
         z[i] = dinv[i] * r[i]
-    for q in prange(known.size):
+    for q in range(known.size):
         z[known[q]] = hz[target[q]]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _xpby(x, beta, y):
     """``y = x + beta y``."""
-    for i in prange(y.size):
+    for i in range(y.size):
         y[i] = x[i] + beta * y[i]
 
 
