@@ -143,6 +143,23 @@ def _take(i, j, x, period, cutoff2, buf, cap, c, last, ordered):
     return c, last, ordered
 
 
+@njit(cache=True, inline="always")
+def _insertion_sort(row):
+    """Sort ``row`` in place. A row comes out of order when particles have moved since
+    they were last stored in cell order (most builds come mid-step, where they are not
+    reordered): then it is nearly sorted, a few entries out of place, and insertion sort
+    takes time linear in the row plus those displacements. Peer dam break at t = 0.3 s
+    (12k particles, one process, interleaved, the same list): a build 15.0-16.7 ms with
+    NumPy's sort, 9.8-10.3 ms with this one; 6.8 ms on freshly reordered particles."""
+    for a in range(1, row.size):
+        v = row[a]
+        b = a - 1
+        while b >= 0 and row[b] > v:
+            row[b + 1] = row[b]
+            b -= 1
+        row[b + 1] = v
+
+
 @njit(cache=True, parallel=True)
 def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts):
     """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity ``buf.shape[1]``);
@@ -186,7 +203,7 @@ def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2,
                                              last, ordered)
         counts[i] = c
         if c <= cap and not ordered:
-            buf[i, :c].sort()
+            _insertion_sort(buf[i, :c])
 
 
 @njit(cache=True, parallel=True)
