@@ -265,9 +265,11 @@ def _dot(a, b):
 
 @njit(cache=True)
 def norm(a):
-    """Euclidean norm, summed in order. Not NumPy's: its BLAS call right after a parallel
-    kernel waits for the kernel's spinning worker threads to yield the cores, and took
-    2.5-3.3 ms a call in the 40k step (two a solve) against 0.03 ms here."""
+    """Euclidean norm, summed in order. Not NumPy's, which calls BLAS: in a process that
+    imported NumPy before this package (whose ``OPENBLAS_NUM_THREADS=1`` then comes too
+    late), that call, right after a parallel kernel, waited for the kernel's spinning
+    worker threads to yield the cores: 2.5-7 ms a call, two a solve, against 0.03 ms
+    here."""
     return np.sqrt(_dot(a, a))
 
 
