@@ -52,8 +52,8 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     is_unknown = in_ppe & ~surface
     rows = np.flatnonzero(is_unknown).astype(np.int64)
     m = rows.size
-    if m >= 2**31:
-        raise ValueError(f"{m} PPE unknowns exceed the matrix's 32-bit index range")
+    if m >= int(_jit.DIRICHLET):
+        raise ValueError(f"{m} PPE unknowns exceed the assembly's 32-bit unknown codes")
     unknown = np.full(kind.size, -1, dtype=np.int64)
     unknown[rows] = np.arange(m)
     # what each particle is to the kernel, unsigned (no wrap-around test on the load)
@@ -65,7 +65,9 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     slot = ws.get("slot", m + 1, np.int64)
     slot[0] = 0
     np.cumsum(neighbors.indptr[rows + 1] - neighbors.indptr[rows] + 1, out=slot[1:])
-    s_indices = ws.get("slot_indices", int(slot[-1]), np.int32)
+    # 32-bit matrix indices unless the entries could overflow them
+    index = np.int32 if int(slot[-1]) < 2**31 else np.int64
+    s_indices = ws.get("slot_indices", int(slot[-1]), index)
     s_data = ws.get("slot_data", int(slot[-1]), np.float64)
     row_nnz = ws.get("row_nnz", m, np.int64)
     diagonal = np.empty(m)
@@ -74,9 +76,9 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     _jit.fill_rows(rows.astype(np.uint32), x, neighbors.indptr, neighbors.indices, code,
                    neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
                    float(shift), slot, s_indices, s_data, row_nnz, diagonal)
-    a_indptr = np.zeros(m + 1, dtype=np.int32)
+    a_indptr = np.zeros(m + 1, dtype=index)
     np.cumsum(row_nnz, out=a_indptr[1:])
-    a_indices = ws.get("indices", int(a_indptr[-1]), np.int32)
+    a_indices = ws.get("indices", int(a_indptr[-1]), index)
     a_data = ws.get("data", int(a_indptr[-1]), np.float64)
     _jit.compact(slot, s_indices, s_data, a_indptr, a_indices, a_data)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
