@@ -73,6 +73,8 @@ def gauss_seidel_forward_from_zero(ptr, idx, val, upper, diag, x, b, low):
 
 @njit(cache=True, parallel=True)
 def _upper_residual(ptr, idx, val, upper, x, r):
+    """``r_i -= sum_{k >= upper[i]} a_ik x_k`` over row ``i`` from entry ``upper[i]`` on,
+    row-parallel (``upper = ptr[:-1]``: the whole row)."""
     for i in prange(r.size):
         s = r[i]
         for k in range(upper[i], ptr[i + 1]):
@@ -167,16 +169,6 @@ def gauss_seidel_backward_blocks(ptr, idx, val, diag, x, b, x_old, nblocks):
             x[i] = s / d
 
 
-@njit(cache=True, parallel=True)
-def _residual(ptr, idx, val, x, b, r):
-    """``r = b - A x``, row-parallel."""
-    for i in prange(b.size):
-        s = b[i]
-        for k in range(ptr[i], ptr[i + 1]):
-            s -= val[k] * x[idx[k]]
-        r[i] = s
-
-
 @njit(cache=True, inline="always")
 def _vectors(lv, v_off, rhs, sol, b0, z0):
     """Right-hand side and solution of level ``lv`` (level 0: the caller's)."""
@@ -222,7 +214,8 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
             _upper_residual(ap, aj, ax, up, x, r)
         else:
             gauss_seidel_forward_blocks_from_zero(ap, aj, ax, up, dg, x, b, blocks[lv])
-            _residual(ap, aj, ax, x, b, r)
+            r[:] = b                                        # r = b - A x, whole rows
+            _upper_residual(ap, aj, ax, ap[:-1], x, r)
         rp, rj, rx = _csr(lv, r_ptr, r_idx, r_val, r_po, r_no)
         _spmv(rp, rj, rx, r, rhs[v_off[lv + 1]:v_off[lv + 2]])
     bc, xc = _vectors(nlev - 1, v_off, rhs, sol, b0, z0)
