@@ -43,26 +43,12 @@ def disp_vector(x, i, j, period):
 
 @njit(cache=True, inline="always")
 def dist2(x, i, j, period):
-    """Squared minimum-image distance between particles ``i`` and ``j``.
-
-    The 2D branch is written out: LLVM cannot unroll the loop over a run-time dimension,
-    and the unrolled form was measured 30% faster in every pair kernel (number density at
-    40k particles: 11.1 -> 7.6 ms)."""
-    if x.shape[1] == 2:
-        dx = x[j, 0] - x[i, 0]
-        L = period[0]
-        if L > 0.0:
-            dx -= L * np.floor(dx / L + 0.5)
-        dy = x[j, 1] - x[i, 1]
-        L = period[1]
-        if L > 0.0:
-            dy -= L * np.floor(dy / L + 0.5)
-        return dx * dx + dy * dy
-    s = 0.0
-    for k in range(x.shape[1]):
-        dx = disp(x, i, j, k, period)
-        s += dx * dx
-    return s
+    """Squared minimum-image distance between particles ``i`` and ``j``, from
+    :func:`disp_vector` (components written out: LLVM cannot unroll a loop over a run-time
+    dimension, and the unrolled form was measured 30% faster in every pair kernel; number
+    density at 40k particles: 11.1 -> 7.6 ms)."""
+    dx, dy, dz = disp_vector(x, i, j, period)
+    return dx * dx + dy * dy + dz * dz
 
 
 @njit(cache=True)
