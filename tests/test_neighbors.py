@@ -88,6 +88,27 @@ def test_capacity_grows_on_clustered_particles(rng):
     assert pairs_of(nl) == expected
 
 
+def test_candidate_runs_longer_than_the_distance_block(rng):
+    """The 2D search takes its candidates a column of cells at a time, their distances a
+    block of ``_BLOCK`` at a time: a cluster denser than one block per column, and on a
+    periodic axis across the seam, still gives the exact list with sorted rows."""
+    from mpsimplicit.neighbors import _jit
+
+    box = np.array([4.0, 3.0])
+    cluster = np.array([3.9, 1.5]) + (rng.random((3 * _jit._BLOCK, 2)) - 0.5) * 0.3
+    x = np.concatenate([rng.random((500, 2)) * box, np.mod(cluster, box)])
+    for periodic in ((False, False), (True, True)):
+        nl = NeighborList(0.4, 0.0, np.where(periodic, box, 0.0), spacing=0.1)
+        nl.build(x)
+        ref = cKDTree(x, boxsize=np.where(periodic, box, 1e6)).query_pairs(
+            0.4, output_type="ndarray")
+        expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
+        assert pairs_of(nl) == expected
+        for i in range(x.shape[0]):
+            row = nl.indices[nl.indptr[i]:nl.indptr[i + 1]]
+            assert np.all(np.diff(row.astype(np.int64)) > 0)
+
+
 def test_drop_equals_a_build_without_the_dropped_particles(rng):
     """Outflow removal compacts the list instead of searching again: the result is exactly
     the list built on the kept particles' reference positions, and it stays valid."""

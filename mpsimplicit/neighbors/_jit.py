@@ -116,20 +116,6 @@ def _wrap(g, n, period):
 
 
 @njit(cache=True, inline="always")
-def _take(i, j, x, period, cutoff2, buf, cap, c, last, ordered):
-    """Candidate ``j`` of particle ``i``: stored if within the cutoff. Returns the updated
-    ``(count, last, ordered)``."""
-    if j != i and dist2(x, i, j, period) < cutoff2:
-        if c < cap:
-            buf[i, c] = j
-        if j < last:
-            ordered = False
-        last = j
-        c += 1
-    return c, last, ordered
-
-
-@njit(cache=True, inline="always")
 def _insertion_sort(row):
     """Sort ``row`` in place. A row comes out of order when particles have moved since
     they were last stored in cell order (most builds come mid-step, where they are not
@@ -146,50 +132,145 @@ def _insertion_sort(row):
         row[b + 1] = v
 
 
-@njit(cache=True, parallel=True)
-def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts):
-    """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity ``buf.shape[1]``);
-    ``counts[i]`` is the true count, larger than the capacity on overflow (caller regrows).
+#: candidates whose squared distances one pass computes into its scratch (a block of them)
+_BLOCK = 256
 
-    In 2D the cells around a particle's are walked as a ``(2s+1)^2`` block (``s`` from
-    ``offsets``) from the particle's cell coordinates, with periodic images by one add or
-    subtract: the general path's integer divisions per cell (two per axis) cost about as
-    much as the distance tests."""
-    n, d = x.shape
-    cap = buf.shape[1]
-    reach = -offsets[0, 0]
-    for i in prange(n):
-        c = 0
-        last = -1
-        ordered = True
-        if d == 2:
-            nx = ncell[0]
-            ny = ncell[1]
-            cx = cell_of[i] // ny
-            cy = cell_of[i] - cx * ny
-            for ox in range(-reach, reach + 1):
-                gx = _wrap(cx + ox, nx, period[0])
-                if gx < 0:
-                    continue
-                for oy in range(-reach, reach + 1):
-                    gy = _wrap(cy + oy, ny, period[1])
-                    if gy < 0:
-                        continue
-                    nc = gx * ny + gy
-                    for q in range(start[nc], start[nc + 1]):
-                        c, last, ordered = _take(i, order[q], x, period, cutoff2, buf, cap,
-                                                 c, last, ordered)
+#: particles per parallel chunk of the 2D search (each chunk has its own scratch)
+CHUNK = 128
+
+
+@njit(cache=True, parallel=True)
+def sorted_coordinates(x, order, xs):
+    """``xs[k, q] = x[order[q], k]``: the coordinates in cell order, one contiguous row per
+    axis, so that the 2D search reads a cell range's candidates as unit-stride vectors."""
+    for q in prange(order.size):
+        j = order[q]
+        for k in range(x.shape[1]):
+            xs[k, q] = x[j, k]
+
+
+@njit(cache=True, inline="always")
+def _take_range(i, q0, q1, xi0, xi1, xs0, xs1, order, period, cutoff2, r2, row, cap, c):
+    """Candidates ``order[q0:q1]`` of particle ``i`` (2D) into its ``row``: their squared
+    distances first, a block at a time in a loop without branches that LLVM vectorises
+    (unit-stride reads of ``xs0``, ``xs1``, unsigned indices: a signed one brings Numba's
+    wrap-around test, which keeps the loop scalar), then every candidate stored at
+    ``row[c]`` and ``c`` advanced only for those within the cutoff (no branch to mispredict;
+    the row has one spare column for the stores past the capacity). The distances are
+    :func:`dist2`'s to the bit (the same subtraction and, on a periodic axis, the same
+    minimum image)."""
+    periodic = period[0] > 0.0 or period[1] > 0.0
+    L0 = period[0]
+    L1 = period[1]
+    ui = np.uint64(i)
+    for b0 in range(q0, q1, _BLOCK):
+        m = np.uint64(min(_BLOCK, q1 - b0))
+        ub = np.uint64(b0)
+        if periodic:
+            for k in range(m):
+                d0 = xs0[ub + k] - xi0
+                if L0 > 0.0:
+                    d0 -= L0 * np.floor(d0 / L0 + 0.5)
+                d1 = xs1[ub + k] - xi1
+                if L1 > 0.0:
+                    d1 -= L1 * np.floor(d1 / L1 + 0.5)
+                r2[k] = d0 * d0 + d1 * d1
         else:
+            for k in range(m):
+                d0 = xs0[ub + k] - xi0
+                d1 = xs1[ub + k] - xi1
+                r2[k] = d0 * d0 + d1 * d1
+        for k in range(m):
+            j = order[ub + k]
+            row[np.uint64(min(c, cap))] = j
+            c += np.int64((r2[k] < cutoff2) & (j != ui))
+    return c
+
+
+@njit(cache=True, inline="always")
+def _sort_row(row):
+    """Sort a row in place unless it already is (it is when the particles are stored in
+    cell order: the walk visits cells, and particles within a cell, in index order)."""
+    for a in range(1, row.size):
+        if row[a] < row[a - 1]:
+            _insertion_sort(row)
+            return
+
+
+@njit(cache=True, parallel=True)
+def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts,
+                      xs, r2):
+    """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity
+    ``buf.shape[1] - 1``: the last column takes the stores past it); ``counts[i]`` is the
+    true count, larger than the capacity on overflow (caller regrows). Rows come out
+    sorted.
+
+    2D: cells are numbered ``gx * ny + gy``, so the ``2s+1`` cells of one cell column
+    around a particle's (``s`` from ``offsets``) are one contiguous range of the cell-sorted
+    particles, whose coordinates ``xs`` (:func:`sorted_coordinates`) are read as vectors
+    (:func:`_take_range`); a periodic ``y`` axis splits a range at the period's seam. The
+    particles go in chunks of :data:`CHUNK`, each with its scratch row ``r2[chunk]``. At
+    43k particles (40k dam break), against the earlier kernel that took the candidates one
+    at a time through ``order`` with a branch on each: 30-33 ms -> 16-21 ms, the same list.
+    3D walks the ``(2s+1)^3`` cells one by one."""
+    n, d = x.shape
+    cap = buf.shape[1] - 1
+    reach = -offsets[0, 0]
+    if d == 2:
+        nx = ncell[0]
+        ny = ncell[1]
+        wrap_y = period[1] > 0.0
+        xs0 = xs[0]
+        xs1 = xs[1]
+        for ch in prange(r2.shape[0]):
+            scratch = r2[ch]
+            for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+                row = buf[i]
+                c = 0
+                cx = cell_of[i] // ny
+                cy = cell_of[i] - cx * ny
+                xi0 = x[i, 0]
+                xi1 = x[i, 1]
+                for ox in range(-reach, reach + 1):
+                    gx = _wrap(cx + ox, nx, period[0])
+                    if gx < 0:
+                        continue
+                    col = gx * ny
+                    lo = cy - reach
+                    hi = cy + reach
+                    if wrap_y and lo < 0:
+                        c = _take_range(i, start[col + lo + ny], start[col + ny], xi0, xi1,
+                                        xs0, xs1, order, period, cutoff2, scratch,
+                                        row, cap, c)
+                        lo = 0
+                    if wrap_y and hi >= ny:
+                        c = _take_range(i, start[col], start[col + hi - ny + 1], xi0, xi1,
+                                        xs0, xs1, order, period, cutoff2, scratch,
+                                        row, cap, c)
+                        hi = ny - 1
+                    lo = max(lo, 0)
+                    hi = min(hi, ny - 1)
+                    c = _take_range(i, start[col + lo], start[col + hi + 1], xi0, xi1,
+                                    xs0, xs1, order, period, cutoff2, scratch, row, cap, c)
+                counts[i] = c
+                if c <= cap:
+                    _sort_row(row[:c])
+    else:
+        for i in prange(n):
+            c = 0
             for o in range(offsets.shape[0]):
                 nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
                 if nc < 0:
                     continue
                 for q in range(start[nc], start[nc + 1]):
-                    c, last, ordered = _take(i, order[q], x, period, cutoff2, buf, cap, c,
-                                             last, ordered)
-        counts[i] = c
-        if c <= cap and not ordered:
-            _insertion_sort(buf[i, :c])
+                    j = order[q]
+                    if j != i and dist2(x, i, j, period) < cutoff2:
+                        if c < cap:
+                            buf[i, c] = j
+                        c += 1
+            counts[i] = c
+            if c <= cap:
+                _sort_row(buf[i, :c])
 
 
 @njit(cache=True, parallel=True)

@@ -178,12 +178,17 @@ class NeighborList:
         c2 = self.cutoff**2
         if self.capacity == 0:
             self.capacity = (2 * self._lattice_count(x.shape[1]) if self.spacing else 32)
+        xs = self._workspace.get("xs", x.size, x.dtype).reshape(x.shape[1], n)
+        _jit.sorted_coordinates(x, order, xs)
+        r2 = self._workspace.get("r2", -(-n // _jit.CHUNK) * _jit._BLOCK,
+                                 np.float64).reshape(-1, _jit._BLOCK)
         while True:
-            if self._buf is None or self._buf.shape != (n, self.capacity):
-                self._buf = np.empty((n, self.capacity), dtype=INDEX)   # reused
+            # one spare column: the search's stores past the capacity land there
+            if self._buf is None or self._buf.shape != (n, self.capacity + 1):
+                self._buf = np.empty((n, self.capacity + 1), dtype=INDEX)   # reused
             buf = self._buf
             _jit.fill_pairs_capped(x, cell_of, start, order, ncell, self.offsets, self.period,
-                                   c2, buf, counts)
+                                   c2, buf, counts, xs, r2)
             most = int(counts.max()) if n else 0
             if most <= self.capacity:
                 break
