@@ -41,3 +41,32 @@ def test_radius_not_above_l0_rejected():
 def test_unknown_weight():
     with pytest.raises(ValueError, match="koshizuka"):
         get_weight("gaussian")
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_pair_laplacian_kernel_equals_the_scalar_kernel_bit_for_bit(rng, periodic, dim):
+    """The vectorised per-pair pass gives every stored pair the scalar kernel's value of
+    its distance (and -1 beyond re), to the bit, for every weight and Laplacian kernel."""
+    from mpsimplicit.neighbors import NeighborList
+    from mpsimplicit.neighbors._jit import dist2
+    from mpsimplicit.weights._jit import laplacian_kernel, pair_laplacian_kernel
+
+    box = np.ones(dim)
+    x = rng.random((600 if dim == 2 else 900, dim)) * box
+    re = 0.12
+    nl = NeighborList(re, 0.03, box if periodic else np.zeros(dim))
+    nl.build(x)
+    rows = np.arange(x.shape[0], dtype=np.uint32)
+    owner = np.repeat(np.arange(x.shape[0]), np.diff(nl.indptr))
+    for wkind in (0, 1):
+        for lkind in (0, 1):
+            out = np.full(nl.n_pairs, np.nan)
+            pair_laplacian_kernel(rows, x, nl.indptr, nl.indices, nl.period, re, wkind,
+                                  lkind, out)
+            for q in range(0, nl.n_pairs, 7):
+                r2 = dist2(x, owner[q], nl.indices[q], nl.period)
+                want = laplacian_kernel(np.sqrt(r2), re, wkind, lkind) if r2 < re * re \
+                    else -1.0
+                assert out[q] == want
+            assert np.any(out < 0) and np.all((out >= 0) | (out == -1.0))

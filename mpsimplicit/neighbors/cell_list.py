@@ -212,6 +212,13 @@ class NeighborList:
         pts = ideal_lattice(d, int(np.ceil(self.cutoff / self.spacing))) * self.spacing
         return int(np.count_nonzero((pts**2).sum(axis=1) < self.cutoff**2))
 
+    def pair_scratch(self) -> np.ndarray:
+        """A float64 array with one element per stored pair (contents undefined), kept
+        with the list's arrays: a pair kernel stages a value per pair in it (the viscous
+        term and the PPE assembly their kernel values). The next call hands out the same
+        memory."""
+        return self._workspace.get("pair_scratch", self.n_pairs, np.float64)
+
     @property
     def n_pairs(self) -> int:
         """Number of stored (directed) pairs."""

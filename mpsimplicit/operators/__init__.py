@@ -30,10 +30,19 @@ class Geometry:
     indptr: np.ndarray
     indices: np.ndarray
     period: np.ndarray
+    neighbors: object = None     # the NeighborList, when the geometry came from one
 
     @classmethod
     def of(cls, x, neighbors):
-        return cls(x, neighbors.indptr, neighbors.indices, neighbors.period)
+        return cls(x, neighbors.indptr, neighbors.indices, neighbors.period, neighbors)
+
+    def pair_scratch(self) -> np.ndarray:
+        """One float64 per stored pair, for kernels that stage a value per pair: the
+        neighbour list's reused array when there is one (overwritten by the next call),
+        else a new one."""
+        if self.neighbors is not None:
+            return self.neighbors.pair_scratch()
+        return np.empty(self.indices.size)
 
 
 def _rows(rows, n):

@@ -3,7 +3,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import disp, dist2
-from ..weights._jit import laplacian_kernel, weight
+from ..weights._jit import weight
 
 
 @njit(cache=True, parallel=True)
@@ -136,7 +136,7 @@ def wall_planes(x, kind, point, normal, plane, depth):
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind, lkind,
                     coef, point, normal, d_min, mu, variable, log_law, nu_mol, scale,
-                    out):
+                    kval, out):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
@@ -153,7 +153,6 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind
     Measured at 43k particles (40k dam break, one process, interleaved, the same bits),
     against the plane search per wall pair and signed rows: 12.3-14.6 -> 9.8-11.2 ms."""
     m = u.shape[1]
-    re2 = re * re
     nplanes = point.shape[0]
     # per-row cache of the wall viscosity of each plane (-1: not computed yet); only the
     # log law needs it, so the laminar path allocates nothing per row
@@ -169,14 +168,16 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
+        lo = indptr[i]
+        hi = indptr[i + 1]
+        for q in range(lo, hi):
             j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            w = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            w = kval[q]
             k = plane[j]
             if k < 0:
+                # a pair beyond re adds (u_j - u_i) * 0 = +-0, which leaves the sums' bits
+                # as they are (a sum that starts at +0 is never -0): no branch here
+                w = max(w, 0.0)
                 if variable:
                     sm = mu[i] + mu[j]
                     w *= 2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0
@@ -184,6 +185,8 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind
                 a1 += (u[j, 1] - ui1) * w
                 if m == 3:
                     a2 += (u[j, 2] - ui2) * w
+                continue
+            if w < 0.0:
                 continue
             di = 0.0
             for a in range(m):

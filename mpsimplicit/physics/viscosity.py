@@ -29,6 +29,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import operators as ops
+from ..weights._jit import pair_laplacian_kernel
 from . import _jit
 
 WALL_VELOCITY = ("no_slip", "zero")
@@ -62,12 +63,16 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
         plane = np.empty(n, dtype=np.int64)
         depth = np.empty(n)
         _jit.wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
-        _jit.viscous_no_slip(np.asarray(rows, dtype=np.uint32), geom.x, u, plane, depth,
+        rows = np.asarray(rows, dtype=np.uint32)
+        kval = geom.pair_scratch()
+        pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
+                              weight.code, int(lap_kind), kval)
+        _jit.viscous_no_slip(rows, geom.x, u, plane, depth,
                              geom.indptr, geom.indices, geom.period, c_lap.re, weight.code,
                              int(lap_kind),
                              coef, walls.point, walls.normal, float(d_min), mu, variable,
                              log_law, float(nu_molecular), 1.0 if variable else float(nu),
-                             out)
+                             kval, out)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)

@@ -1,5 +1,8 @@
 """Compiled weight functions ``w(r, re)``; ``kind`` is the integer id from the registry."""
-from numba import njit
+import numpy as np
+from numba import njit, prange
+
+from ..neighbors._jit import dist2
 
 KOSHIZUKA = 0
 CUBIC = 1
@@ -52,3 +55,51 @@ def weight_derivative(r, re, kind):
         return -re / (rr * rr)
     q = 1.0 - rr / re
     return -3.0 * q * q / re
+
+
+@njit(cache=True, inline="always")
+def row_laplacian_kernel(x, i, lo, hi, indices, period, re, wkind, lkind, out):
+    """``out[q] = laplacian_kernel(r_iq, re)`` for the stored pairs ``q = lo .. hi-1`` of
+    particle ``i`` within ``re``, and ``-1`` (never a kernel value: every kernel is
+    non-negative) for those beyond it: a loop without branches or sums, which LLVM
+    vectorises (gathered positions, vector square roots and divisions) when it runs in a
+    pass of its own (:func:`pair_laplacian_kernel`). The values are those of the scalar
+    path to the bit: :func:`dist2` in 3D or on periodic axes, and in the plain 2D case the
+    same two differences, squares and sum (``dist2`` adds ``+0.0`` for the third axis,
+    which changes no bit)."""
+    re2 = re * re
+    lo = np.uint64(lo)       # unsigned: no wrap-around test, which keeps a loop scalar
+    hi = np.uint64(hi)
+    if x.shape[1] == 2 and period[0] == 0.0 and period[1] == 0.0:
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        for q in range(lo, hi):
+            j = indices[q]
+            d0 = x[j, 0] - xi0
+            d1 = x[j, 1] - xi1
+            r2 = d0 * d0 + d1 * d1
+            k = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            out[q] = k if r2 < re2 else -1.0
+    else:
+        for q in range(lo, hi):
+            r2 = dist2(x, i, indices[q], period)
+            k = laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            out[q] = k if r2 < re2 else -1.0
+
+
+@njit(cache=True, parallel=True)
+def pair_laplacian_kernel(rows, x, indptr, indices, period, re, wkind, lkind, out):
+    """:func:`row_laplacian_kernel` for the rows ``rows`` (unsigned), in a pass of its own,
+    for the kernels that then walk the pairs with the values ready (the viscous term and
+    the PPE assembly, through the neighbour list's per-pair scratch). Inlined into those
+    kernels' row loops, whose second half branches and stores per pair, the loop stayed
+    scalar; alone it is vectorised.
+
+    Measured at 43k particles (40k dam break), the same bits: the PPE fill of every row
+    (stand-alone, one process, interleaved) 14.9 -> 13.4 ms median, 12.1 -> 8.8 ms best;
+    in the step (three interleaved pairs, 30 steps each) the explicit phase 11.5-11.7 ->
+    10.2-11.4 ms and the assembly 12.7-13.8 -> 11.7-13.3 ms."""
+    for r in prange(rows.size):
+        i = rows[r]
+        row_laplacian_kernel(x, i, indptr[i], indptr[i + 1], indices, period, re, wkind,
+                             lkind, out)

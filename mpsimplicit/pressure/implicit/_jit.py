@@ -11,9 +11,6 @@ cluster touches a Dirichlet (surface) particle.
 import numpy as np
 from numba import njit, prange
 
-from ...neighbors._jit import dist2
-from ...weights._jit import laplacian_kernel
-
 
 #: ``code[j]`` of a particle that is no unknown: a surface (Dirichlet) particle, which adds
 #: to the diagonal only, or one outside the PPE (a dummy), which is skipped
@@ -23,7 +20,7 @@ OUTSIDE = np.uint32(0xFFFFFFFF)
 
 @njit(cache=True, parallel=True)
 def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, shift,
-              slot, a_indices, a_data, row_nnz, diagonal):
+              slot, a_indices, a_data, row_nnz, diagonal, kval):
     """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
     ``slot[r]`` on (room for all its neighbours plus the diagonal), in column order, and
     its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``; :func:`compact`
@@ -33,8 +30,10 @@ def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, sh
     Every index here is unsigned (``rows``, ``code``, the write position), so no load or
     store pays Numba's negative-index test: 40k dam break, 1.7M nonzeros, one process,
     interleaved, against signed ``rows``, ``unk`` and position and a separate ``in_ppe``
-    load: 11.5 / 8.7 -> 9.4 / 7.0 ms."""
-    re2 = re * re
+    load: 11.5 / 8.7 -> 9.4 / 7.0 ms.
+
+    ``kval[q]``: the Laplacian kernel of stored pair ``q``, -1 beyond ``re``
+    (:func:`~mpsimplicit.weights._jit.pair_laplacian_kernel`, a vectorised pass)."""
     one = np.uint64(1)
     for r in prange(rows.size):
         i = rows[r]
@@ -43,15 +42,17 @@ def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, sh
         diag_pos = start
         placed = False
         diag = shift
-        for q in range(indptr[i], indptr[i + 1]):
+        lo = indptr[i]
+        hi = indptr[i + 1]
+        for q in range(lo, hi):
             j = indices[q]
             u = code[j]
             if u == OUTSIDE:
                 continue
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
+            k = kval[q]
+            if k < 0.0:                  # beyond re
                 continue
-            a = coef * laplacian_kernel(np.sqrt(r2), re, wkind, lkind)
+            a = coef * k
             diag += a
             if u != DIRICHLET:
                 if not placed and j > i:

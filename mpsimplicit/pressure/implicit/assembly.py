@@ -16,6 +16,7 @@ import scipy.sparse as sp
 
 from ...particles import DUMMY
 from ...workspace import Workspace
+from ...weights._jit import pair_laplacian_kernel
 from . import _jit
 
 
@@ -73,9 +74,14 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     diagonal = np.empty(m)
     if coef is None:
         coef = 2.0 * x.shape[1] / (c.lam * c.n0)
-    _jit.fill_rows(rows.astype(np.uint32), x, neighbors.indptr, neighbors.indices, code,
+    rows32 = rows.astype(np.uint32)
+    kval = neighbors.pair_scratch()
+    pair_laplacian_kernel(rows32, x, neighbors.indptr, neighbors.indices, neighbors.period,
+                          c.re, weight.code, int(kind_lap), kval)
+    _jit.fill_rows(rows32, x, neighbors.indptr, neighbors.indices, code,
                    neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
-                   float(shift), slot, s_indices, s_data, row_nnz, diagonal)
+                   float(shift), slot, s_indices, s_data, row_nnz, diagonal,
+                   kval)
     a_indptr = np.zeros(m + 1, dtype=index)
     np.cumsum(row_nnz, out=a_indptr[1:])
     a_indices = ws.get("indices", int(a_indptr[-1]), index)
