@@ -90,8 +90,9 @@ def test_capacity_grows_on_clustered_particles(rng):
 
 def test_candidate_runs_longer_than_the_distance_block(rng):
     """The 2D search takes its candidates a column of cells at a time, their distances a
-    block of ``_BLOCK`` at a time: a cluster denser than one block per column, and on a
-    periodic axis across the seam, still gives the exact list with sorted rows."""
+    block of ``_BLOCK`` at a time: a cluster denser than one block per column, which also
+    overflows the first row capacity, and on a periodic axis across the seam, still gives
+    the exact list with sorted rows."""
     from mpsimplicit.neighbors import _jit
 
     box = np.array([4.0, 3.0])
@@ -100,6 +101,7 @@ def test_candidate_runs_longer_than_the_distance_block(rng):
     for periodic in ((False, False), (True, True)):
         nl = NeighborList(0.4, 0.0, np.where(periodic, box, 0.0), spacing=0.1)
         nl.build(x)
+        assert nl.regrowths >= 1
         ref = cKDTree(x, boxsize=np.where(periodic, box, 1e6)).query_pairs(
             0.4, output_type="ndarray")
         expected = set(map(tuple, ref.tolist())) | set(map(tuple, ref[:, ::-1].tolist()))
