@@ -38,9 +38,10 @@ class Geometry:
 
     def pair_scratch(self) -> np.ndarray:
         """One float64 per stored pair, for kernels that stage a value per pair: the
-        neighbour list's reused array when there is one (overwritten by the next call),
-        else a new one."""
-        if self.neighbors is not None:
+        neighbour list's reused array when this geometry holds its current list
+        (overwritten by the next call), else a new one (a geometry kept past a rebuild
+        must not get a scratch sized for another list)."""
+        if self.neighbors is not None and self.neighbors.indices is self.indices:
             return self.neighbors.pair_scratch()
         return np.empty(self.indices.size)
 
