@@ -211,8 +211,9 @@ class Model:
     def time_step(self) -> float:
         """The next time step [s] from the CFL and viscous limits (or the fixed ``dt``)."""
         c = self.config
-        return timestep.stable_dt(self.state.u[self.fluid_rows], self.l0, self.nu, c["cfl"],
-                                  c["visc_number"], c["dt_max"], c["dt"], self.sound_speed)
+        umax = timestep.max_speed(self.state.u, self.fluid_rows)
+        return timestep.stable_dt(None, self.l0, self.nu, c["cfl"], c["visc_number"],
+                                  c["dt_max"], c["dt"], self.sound_speed, umax=umax)
 
     def step(self, dt: float):
         """Advance one semi-implicit step; returns :class:`StepInfo`."""

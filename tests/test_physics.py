@@ -190,3 +190,18 @@ def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
     edge = n < 0.98 * c.n0                                  # the block's outer layers
     assert edge.any() and np.all(dr[edge] == 0.0)
     assert np.abs(dr).max() <= 0.1 * l0 + 1e-15
+
+
+def test_compiled_max_speed_equals_numpy_bit_for_bit(rng):
+    """The time step's largest fluid speed, compiled, is NumPy's value to the bit (2D and
+    3D), and 0 without fluid rows; the CFL limit follows it."""
+    from mpsimplicit.time_integration import timestep
+
+    for d in (2, 3):
+        u = rng.normal(size=(1000, d))
+        rows = np.flatnonzero(rng.random(1000) < 0.7).astype(np.uint32)
+        want = float(np.sqrt((u[rows] ** 2).sum(axis=1).max()))
+        assert timestep.max_speed(u, rows) == want
+        assert timestep.stable_dt(u[rows], 0.01, 1e-6, 0.2, 0.2, 1.0) == \
+            timestep.stable_dt(None, 0.01, 1e-6, 0.2, 0.2, 1.0, umax=want)
+    assert timestep.max_speed(u, rows[:0]) == 0.0

@@ -1,4 +1,5 @@
-"""Compiled per-particle updates of the step (prediction and correction).
+"""Compiled per-particle updates of the step (prediction, correction, body force, the
+largest speed).
 
 Written as NumPy on index arrays (``u[rows] += dt * acc[rows]``) each update gathers,
 computes into temporaries and scatters back: at 43k particles the prediction and the
@@ -31,3 +32,29 @@ def correct(rows, u, x, grad, u_star, c, dt):
             u[i, k] -= c * grad[i, k]
             x[i, k] += dt * (u[i, k] - u_star[i, k])
 
+
+
+@njit(cache=True)
+def add_body_force(rows, acc, f):
+    """``a_i += f`` for ``i`` in ``rows``."""
+    d = acc.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        for k in range(d):
+            acc[i, k] += f[k]
+
+
+@njit(cache=True)
+def max_speed2(rows, u):
+    """``max_i |u_i|^2`` over ``rows``: per row the squares summed in axis order, as
+    NumPy's ``(u**2).sum(axis=1)`` does for two or three components."""
+    d = u.shape[1]
+    best = 0.0
+    for r in range(rows.size):
+        i = rows[r]
+        s = u[i, 0] * u[i, 0]
+        for k in range(1, d):
+            s += u[i, k] * u[i, k]
+        if s > best:
+            best = s
+    return best
