@@ -134,16 +134,17 @@ def wall_planes(x, kind, point, normal, plane, depth):
 
 
 @njit(cache=True, parallel=True)
-def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, period, re, wkind, lkind,
-                    coef, point, normal, d_min, mu, variable, log_law, nu_mol, scale,
-                    kval, out):
+def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point, normal,
+                    d_min, mu, variable, log_law, nu_mol, scale, out):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
     (fixed wall), the linear extension through zero at the wall surface. ``d_i >= d_min``.
     ``plane`` and ``depth`` come from :func:`wall_planes`; ``rows`` is unsigned (no
     wrap-around test on the row's loads).
-    ``K`` is the Laplacian kernel ``lkind``; ``mu_ij = 1`` unless ``variable``, then the
+    ``K_ij = kval[q]``, the Laplacian kernel of stored pair ``q`` (-1 beyond its radius;
+    :func:`~mpsimplicit.weights._jit.pair_laplacian_kernel`); ``mu_ij = 1`` unless
+    ``variable``, then the
     harmonic mean of ``mu`` between fluid particles and ``mu_i`` across the wall. With
     ``log_law`` (needs ``variable``) the coefficient across plane ``k`` is
     ``max(mu_i, log_law_viscosity(|u_i,t|, d_i, nu_mol))``, once per row and plane. The

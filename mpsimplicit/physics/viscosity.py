@@ -67,12 +67,10 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
         kval = geom.pair_scratch()
         pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
                               weight.code, int(lap_kind), kval)
-        _jit.viscous_no_slip(rows, geom.x, u, plane, depth,
-                             geom.indptr, geom.indices, geom.period, c_lap.re, weight.code,
-                             int(lap_kind),
-                             coef, walls.point, walls.normal, float(d_min), mu, variable,
-                             log_law, float(nu_molecular), 1.0 if variable else float(nu),
-                             kval, out)
+        _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices,
+                             kval, coef, walls.point, walls.normal, float(d_min), mu,
+                             variable, log_law, float(nu_molecular),
+                             1.0 if variable else float(nu), out)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)

@@ -33,7 +33,6 @@ def correct(rows, u, x, grad, u_star, c, dt):
             x[i, k] += dt * (u[i, k] - u_star[i, k])
 
 
-
 @njit(cache=True)
 def add_body_force(rows, acc, f):
     """``a_i += f`` for ``i`` in ``rows``."""

@@ -100,7 +100,7 @@ def explicit_acceleration(model, fluid):
                                d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                                lap_coef=model.lap_coef, wall_friction=model.wall_friction,
                                nu_molecular=model.nu)
-    _jit.add_body_force(fluid, acc, np.asarray(model.body_force, dtype=float))
+    _jit.add_body_force(fluid, acc, model.body_force)
     return acc
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import _jit
+
 
 def limits(u_fluid: np.ndarray, l0: float, nu: float, cfl: float, visc_number: float,
            dt_max: float, sound_speed: float | None = None, umax: float | None = None) -> dict:
@@ -32,6 +34,4 @@ def max_speed(u: np.ndarray, rows: np.ndarray) -> float:
     """``max |u_i|`` over ``rows`` (0 for none), compiled: the same value as NumPy's
     ``sqrt(max(sum(u[rows]**2, axis=1)))`` without its gathered copy and temporaries
     (about 1 ms a step at 43k particles)."""
-    from . import _jit
-
     return float(np.sqrt(_jit.max_speed2(rows, u))) if rows.size else 0.0

@@ -66,7 +66,8 @@ def row_laplacian_kernel(x, i, lo, hi, indices, period, re, wkind, lkind, out):
     pass of its own (:func:`pair_laplacian_kernel`). The values are those of the scalar
     path to the bit: :func:`dist2` in 3D or on periodic axes, and in the plain 2D case the
     same two differences, squares and sum (``dist2`` adds ``+0.0`` for the third axis,
-    which changes no bit)."""
+    which changes no bit). Through ``dist2`` the 2D loop also vectorises, but with its
+    run-time axis and period tests it took 3.2 against 2.4 ms at 43k particles."""
     re2 = re * re
     lo = np.uint64(lo)       # unsigned: no wrap-around test, which keeps a loop scalar
     hi = np.uint64(hi)

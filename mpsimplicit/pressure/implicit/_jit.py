@@ -19,8 +19,8 @@ OUTSIDE = np.uint32(0xFFFFFFFF)
 
 
 @njit(cache=True, parallel=True)
-def fill_rows(rows, x, indptr, indices, code, period, re, wkind, lkind, coef, shift,
-              slot, a_indices, a_data, row_nnz, diagonal, kval):
+def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a_data,
+              row_nnz, diagonal):
     """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
     ``slot[r]`` on (room for all its neighbours plus the diagonal), in column order, and
     its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``; :func:`compact`

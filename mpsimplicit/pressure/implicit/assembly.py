@@ -78,10 +78,8 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     kval = neighbors.pair_scratch()
     pair_laplacian_kernel(rows32, x, neighbors.indptr, neighbors.indices, neighbors.period,
                           c.re, weight.code, int(kind_lap), kval)
-    _jit.fill_rows(rows32, x, neighbors.indptr, neighbors.indices, code,
-                   neighbors.period, c.re, weight.code, int(kind_lap), float(coef),
-                   float(shift), slot, s_indices, s_data, row_nnz, diagonal,
-                   kval)
+    _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, float(coef),
+                   float(shift), slot, s_indices, s_data, row_nnz, diagonal)
     a_indptr = np.zeros(m + 1, dtype=index)
     np.cumsum(row_nnz, out=a_indptr[1:])
     a_indices = ws.get("indices", int(a_indptr[-1]), index)
