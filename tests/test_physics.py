@@ -124,12 +124,15 @@ def test_log_law_wall_friction_scales_the_wall_terms():
     from mpsimplicit.physics import viscosity
     from mpsimplicit.physics._jit import log_law_viscosity
 
-    model, _ = cases.build("hydrostatic", l0=0.01)
+    model, config = cases.build("hydrostatic", l0=0.01)
     s = model.state
     fluid = model.fluid_rows
     model.update_neighbors()
     xf = s.x[fluid]
-    rows = fluid[(np.abs(xf[:, 0] - 0.3) < 0.1) & (xf[:, 1] < 0.03)]
+    # the rows the bed's wall particles reach: the first wall layer lies l0/2 below the bed
+    reach = (config["re_laplacian"] - 0.5) * model.l0
+    rows = fluid[(np.abs(xf[:, 0] - 0.3) < 0.1) & (xf[:, 1] < reach - 0.25 * model.l0)]
+    assert len(np.unique(np.round(s.x[rows, 1] / model.l0))) >= 2
     for speed in (1.0, 1e-6):
         s.u[:] = 0.0
         s.u[fluid, 0] = speed
