@@ -150,9 +150,9 @@ SOLVER = [
     P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
       low_open=True),
     P("re_gradient", "float", 3.0, "l0", "radius of the pressure gradient", 1.0, low_open=True),
-    P("re_laplacian", "float", 3.0, "l0",
-      "radius of the Laplacian (viscosity and PPE); 3 l0 as in the seed (Shakibaeinia & Jin "
-      "2010), Koshizuka & Oka's 4 l0 is the standard preset's", 1.0,
+    P("re_laplacian", "float", 4.0, "l0",
+      "radius of the Laplacian (viscosity and PPE), Koshizuka & Oka's; 3.0 (the seed's) "
+      "makes a step 20-25% cheaper with noisier pressure (docs/operators.md)", 1.0,
       low_open=True),
     P("scheme", "str", "default", "-",
       "operator set: default (the package defaults, as validated), standard (Koshizuka & Oka "
