@@ -291,3 +291,50 @@ def test_compiled_cg_does_not_depend_on_the_thread_count():
     finally:
         numba.set_num_threads(before)
     assert r1.iterations == r2.iterations and np.array_equal(x1, x2)
+
+
+def test_lanczos_spectral_radius_of_the_jacobi_operator():
+    """``jacobi_spectral_radius`` on the 1D Laplacian, whose ``D^-1 A`` has the largest
+    eigenvalue ``1 + cos(pi / (n + 1))``: a lower bound (a Ritz value), within 1%, and the
+    same bits on every call (its own generator; NumPy's global state untouched)."""
+    from mpsimplicit.pressure.implicit.solver import jacobi_spectral_radius
+
+    n = 400
+    A = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tocsr()
+    exact = 1 + np.cos(np.pi / (n + 1))
+    state = np.random.get_state()[1].copy()
+    rho = jacobi_spectral_radius(A, A.diagonal())
+    assert np.array_equal(np.random.get_state()[1], state)
+    assert rho <= exact * (1 + 1e-12) and rho >= 0.99 * exact
+    assert rho == jacobi_spectral_radius(A, A.diagonal())
+
+
+def test_smoothed_aggregation_equals_pyamg_given_its_spectral_radius(monkeypatch):
+    """With pyamg's own spectral-radius estimate swapped in, the levels assembled from
+    pyamg's parts equal ``pyamg.smoothed_aggregation_solver``'s (its defaults for a
+    symmetric matrix) to rounding: same sizes, prolongators and coarse matrices."""
+    import pyamg
+    from pyamg.util.linalg import approximate_spectral_radius
+
+    from mpsimplicit.pressure.implicit import solver
+
+    _, _, system = tank_system(l0=0.0025)
+    A = sp.csr_matrix(system.A)
+
+    def pyamg_rho(M, d, seed=0):
+        DA = M.copy()
+        DA.data /= np.repeat(d, np.diff(M.indptr))
+        return approximate_spectral_radius(DA)
+
+    monkeypatch.setattr(solver, "jacobi_spectral_radius", pyamg_rho)
+    np.random.seed(5)              # pyamg draws its Arnoldi start vectors in this order
+    mine = solver.smoothed_aggregation(A, max_coarse=500)
+    np.random.seed(5)
+    ref = pyamg.smoothed_aggregation_solver(A, symmetry="hermitian", max_coarse=500,
+                                            improve_candidates=None).levels
+    assert [lv.A.shape for lv in mine] == [lv.A.shape for lv in ref] and len(mine) >= 3
+    for a, b in zip(mine[:-1], ref[:-1]):
+        dp = sp.csr_matrix(a.P) - sp.csr_matrix(b.P)
+        assert abs(dp).max() <= 1e-12 * abs(b.P).max()
+    dc = sp.csr_matrix(mine[-1].A) - sp.csr_matrix(ref[-1].A)
+    assert abs(dc).max() <= 1e-10 * abs(ref[-1].A).max()

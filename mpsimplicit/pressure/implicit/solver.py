@@ -46,9 +46,10 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import pyamg
 import scipy.linalg
 import scipy.sparse as sp
+from pyamg.aggregation import fit_candidates, standard_aggregation
+from pyamg.strength import symmetric_strength_of_connection
 
 from . import _pcg
 
@@ -65,8 +66,77 @@ class SolveResult:
     rebuilt: bool = False  # a new hierarchy was built for this solve
 
 
+@dataclass
+class Level:
+    """One level of the hierarchy: its matrix, and (except on the coarsest) the
+    prolongation from the next coarser level and the restriction ``R = P^T``."""
+    A: sp.csr_matrix
+    P: sp.csr_matrix | None = None
+    R: sp.csr_matrix | None = None
+
+
+def jacobi_spectral_radius(A: sp.csr_matrix, d: np.ndarray, steps: int = 15,
+                           seed: int = 20260101) -> float:
+    """Largest eigenvalue of ``D^-1 A`` (``D = diag(d)``, ``A`` symmetric positive
+    definite), as the largest Ritz value of ``steps`` Lanczos steps on the similar,
+    symmetric ``D^-1/2 A D^-1/2`` from a fixed pseudo-random start (its own generator:
+    NumPy's global state is not touched, and every build repeats bit for bit). A Ritz
+    value is a lower bound; on a 190 x 190 lattice matrix of the compact radius (2.1 l0
+    weights) it was 0.9% under pyamg's restarted Arnoldi estimate (tolerance 0.01)."""
+    s = 1.0 / np.sqrt(d)
+    n = A.shape[0]
+    v = np.random.default_rng(seed).random(n) - 0.5
+    v /= np.linalg.norm(v)
+    v_old = np.zeros(n)
+    alpha, beta = [], []
+    b = 0.0
+    for _ in range(min(steps, n)):
+        w = s * (A @ (s * v)) - b * v_old
+        a = float(w @ v)
+        w -= a * v
+        alpha.append(a)
+        b = float(np.linalg.norm(w))
+        if b <= 1e-14 * abs(a):
+            break
+        beta.append(b)
+        v_old, v = v, w / b
+    k = len(alpha)
+    off = np.array(beta[:k - 1])
+    T = np.diag(alpha) + np.diag(off, 1) + np.diag(off, -1)
+    return float(np.linalg.eigvalsh(T)[-1])
+
+
+def smoothed_aggregation(A: sp.csr_matrix, max_coarse: int = 500, max_levels: int = 10,
+                         seed: int = 20260101) -> list[Level]:
+    """Smoothed-aggregation AMG levels (Vanek, Mandel & Brezina 1996) from pyamg's parts,
+    as ``pyamg.smoothed_aggregation_solver`` builds them for a symmetric matrix with its
+    defaults (symmetric strength of connection with theta 0, standard aggregation, the
+    constant vector as near-null space, one Jacobi step of weight ``4/3 / rho(D^-1 A)`` on
+    the tentative prolongator, ``R = P^T``, Galerkin coarse matrices), but with the
+    spectral radius from :func:`jacobi_spectral_radius`. pyamg's restarted Arnoldi
+    estimate took 65% of its build; on that lattice matrix (36,100 rows) this build takes
+    28 ms against pyamg's 75 ms, with the same aggregates and fine-level matrix."""
+    A = sp.csr_matrix(A)
+    B = np.ones((A.shape[0], 1))
+    levels = []
+    while len(levels) < max_levels - 1 and A.shape[0] > max_coarse:
+        C = symmetric_strength_of_connection(A, theta=0.0)
+        aggregates, _ = standard_aggregation(C)
+        T, B = fit_candidates(aggregates, B)
+        d = A.diagonal()
+        rho = jacobi_spectral_radius(A, d, seed=seed)
+        DA = A.copy()
+        DA.data /= np.repeat(d, np.diff(A.indptr))
+        P = sp.csr_matrix(T - (4.0 / 3.0 / rho) * (DA @ T))
+        R = sp.csr_matrix(P.T)
+        levels.append(Level(A, P, R))
+        A = sp.csr_matrix(R @ A @ P)
+    levels.append(Level(A))
+    return levels
+
+
 class Hierarchy:
-    """A pyamg smoothed-aggregation hierarchy applied as one V-cycle: one forward
+    """A smoothed-aggregation hierarchy (:func:`smoothed_aggregation`) applied as one V-cycle: one forward
     Gauss-Seidel sweep before the coarse correction, one backward sweep after it (the
     transpose, so the cycle is a symmetric operator, as CG needs), and the dense inverse of
     the coarsest level (at most ``max_coarse`` rows). pyamg's default, a symmetric sweep on
@@ -86,36 +156,23 @@ class Hierarchy:
     """
 
     SEED = 20260101
-    PRESMOOTHER = ("gauss_seidel", {"sweep": "forward"})
-    POSTSMOOTHER = ("gauss_seidel", {"sweep": "backward"})
     MAX_COARSE = 500
+    MAX_LEVELS = 10
     BLOCK_ROWS = 4096
     MAX_BLOCKS = 8
 
     def __init__(self, H: sp.csr_matrix):
-        # pyamg estimates spectral radii from a random start vector drawn from NumPy's global
-        # generator; a fixed seed makes every build reproducible (runs repeat bit for bit in
-        # any process), and the caller's generator state is put back untouched
-        rng_state = np.random.get_state()
-        np.random.seed(self.SEED)
-        try:
-            ml = pyamg.smoothed_aggregation_solver(H, symmetry="hermitian",
-                                                  max_coarse=self.MAX_COARSE,
-                                                  improve_candidates=None,
-                                                  presmoother=self.PRESMOOTHER,
-                                                  postsmoother=self.POSTSMOOTHER)
-        finally:
-            np.random.set_state(rng_state)
-        self.sizes = np.array([lvl.A.shape[0] for lvl in ml.levels], dtype=np.int64)
+        levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS, self.SEED)
+        self.sizes = np.array([lvl.A.shape[0] for lvl in levels], dtype=np.int64)
         self.size = int(self.sizes[0])
-        fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in ml.levels[:-1]]
+        fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in levels[:-1]]
         for m in fine:
             m.sum_duplicates()          # canonical: sorted rows, one entry per column
         a = _pack(fine)
         upper, diag = _diagonal_split(fine, self.sizes)
-        r = _pack([sp.csr_matrix(lvl.R) for lvl in ml.levels[:-1]])
-        p = _pack([sp.csr_matrix(lvl.P) for lvl in ml.levels[:-1]])
-        coarse = ml.levels[-1].A.toarray()
+        r = _pack([lvl.R for lvl in levels[:-1]])
+        p = _pack([lvl.P for lvl in levels[:-1]])
+        coarse = levels[-1].A.toarray()
         # symmetric by construction; the pseudo-inverse only differs from the inverse on a
         # singular coarse operator (a closed domain without a pressure reference)
         coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
@@ -125,7 +182,7 @@ class Hierarchy:
         self.blocks = self.smoother_blocks(self.sizes)
         self.packed = (self.sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, self.blocks,
                        *work)
-        self.levels = ml.levels
+        self.levels = levels
         self._none = np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
 
     @classmethod
