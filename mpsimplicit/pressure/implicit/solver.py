@@ -66,6 +66,10 @@ class SolveResult:
     rebuilt: bool = False  # a new hierarchy was built for this solve
 
 
+#: start of the Lanczos spectral-radius estimate's own generator (every build repeats)
+SEED = 20260101
+
+
 @dataclass
 class Level:
     """One level of the hierarchy: its matrix, and (except on the coarsest) the
@@ -76,7 +80,7 @@ class Level:
 
 
 def jacobi_spectral_radius(A: sp.csr_matrix, d: np.ndarray, steps: int = 15,
-                           seed: int = 20260101) -> float:
+                           seed: int = SEED) -> float:
     """Largest eigenvalue of ``D^-1 A`` (``D = diag(d)``, ``A`` symmetric positive
     definite), as the largest Ritz value of ``steps`` Lanczos steps on the similar,
     symmetric ``D^-1/2 A D^-1/2`` from a fixed pseudo-random start (its own generator:
@@ -107,7 +111,7 @@ def jacobi_spectral_radius(A: sp.csr_matrix, d: np.ndarray, steps: int = 15,
 
 
 def smoothed_aggregation(A: sp.csr_matrix, max_coarse: int = 500, max_levels: int = 10,
-                         seed: int = 20260101) -> list[Level]:
+                         seed: int = SEED) -> list[Level]:
     """Smoothed-aggregation AMG levels (Vanek, Mandel & Brezina 1996) from pyamg's parts,
     as ``pyamg.smoothed_aggregation_solver`` builds them for a symmetric matrix with its
     defaults (symmetric strength of connection with theta 0, standard aggregation, the
@@ -136,12 +140,13 @@ def smoothed_aggregation(A: sp.csr_matrix, max_coarse: int = 500, max_levels: in
 
 
 class Hierarchy:
-    """A smoothed-aggregation hierarchy (:func:`smoothed_aggregation`) applied as one V-cycle: one forward
-    Gauss-Seidel sweep before the coarse correction, one backward sweep after it (the
-    transpose, so the cycle is a symmetric operator, as CG needs), and the dense inverse of
-    the coarsest level (at most ``max_coarse`` rows). pyamg's default, a symmetric sweep on
-    each side, does twice the smoothing work; on the 40k dam break's PPE it took the same 14
-    CG iterations, and the solve took 57 ms against 44 ms with the single sweeps.
+    """A smoothed-aggregation hierarchy (:func:`smoothed_aggregation`) applied as one
+    V-cycle: one forward Gauss-Seidel sweep before the coarse correction, one backward
+    sweep after it (the transpose, so the cycle is a symmetric operator, as CG needs), and
+    the dense inverse of the coarsest level (at most ``max_coarse`` rows). pyamg's default,
+    a symmetric sweep on each side, does twice the smoothing work; on the 40k dam break's
+    PPE it took the same 14 CG iterations, and the solve took 57 ms against 44 ms with the
+    single sweeps.
 
     Levels of at least ``2 BLOCK_ROWS`` rows are swept by block Gauss-Seidel, up to
     ``MAX_BLOCKS`` row blocks in parallel (:func:`._pcg.gauss_seidel_forward_blocks_from_zero`
@@ -155,14 +160,13 @@ class Hierarchy:
     measured 15x slower than the CSR one).
     """
 
-    SEED = 20260101
     MAX_COARSE = 500
     MAX_LEVELS = 10
     BLOCK_ROWS = 4096
     MAX_BLOCKS = 8
 
     def __init__(self, H: sp.csr_matrix):
-        levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS, self.SEED)
+        levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS)
         self.sizes = np.array([lvl.A.shape[0] for lvl in levels], dtype=np.int64)
         self.size = int(self.sizes[0])
         fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in levels[:-1]]
