@@ -19,7 +19,8 @@ from .particles import FLUID, ParticleState
 from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
-from .weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
+from .weights import (LAPLACIANS, get_weight, laplacian_coefficient, laplacian_kernel,
+                      lattice_constants)
 from .workspace import Workspace
 
 
@@ -101,6 +102,10 @@ class Model:
                                               self.lap_kind)[0]
         self.amg_lap_coef = (None if self.c_amg is None else laplacian_coefficient(
             self.weight, self.c_amg.re, l0, d, self.lap_kind)[0])
+        self.amg_matrix = cfg["amg_matrix"]
+        # "truncated": the PPE's entries below coef K(amg_radius) are dropped
+        self.amg_floor = (None if self.c_amg is None else self.lap_coef * float(
+            laplacian_kernel(self.weight, ra * l0, self.c_laplacian.re, self.lap_kind)))
         self.turbulence = cfg["turbulence"]
         self.smagorinsky = cfg["smagorinsky"]
         self.nu_t = np.zeros(state.n) if self.turbulence != "none" else None

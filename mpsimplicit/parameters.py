@@ -200,11 +200,16 @@ SOLVER = [
     P("cg_atol", "float", 0.0, "same as b", "CG absolute tolerance", 0.0),
     P("cg_maxiter", "int", 500, "-", "CG iteration limit", 1),
     P("amg_radius", "float", 2.1, "l0",
-      "build the AMG hierarchy from the PPE assembled at this smaller radius (cheaper, CG "
-      "still solves the PPE); 0 or >= re_laplacian: from the PPE itself", 0.0),
-    P("amg_policy", "str", "reuse", "-",
-      "AMG hierarchy: reuse (kept over steps, rebuilt by the rule in pressure/implicit/"
-      "solver.py) or rebuild (new every step)", choices=("reuse", "rebuild")),
+      "build the AMG hierarchy from the PPE on the pairs within this smaller radius "
+      "(cheaper, CG still solves the PPE); 0 or >= re_laplacian: from the PPE itself", 0.0),
+    P("amg_matrix", "str", "truncated", "-",
+      "that compact-radius matrix: truncated (the PPE's own entries within amg_radius, "
+      "the dropped ones taken off the diagonal) or reassembled (the PPE assembled anew "
+      "with the weight of radius amg_radius)", choices=("truncated", "reassembled")),
+    P("amg_policy", "str", "refresh", "-",
+      "AMG hierarchy: refresh (kept over steps with its finest level renewed every step), "
+      "reuse (kept as built), both rebuilt by the rule in pressure/implicit/solver.py, or "
+      "rebuild (new every step)", choices=("refresh", "reuse", "rebuild")),
     P("amg_rebuild_iterations", "int", 30, "-",
       "reuse policy: rebuild once the extra CG iterations since the last build exceed this",
       0),

@@ -338,3 +338,99 @@ def test_smoothed_aggregation_equals_pyamg_given_its_spectral_radius(monkeypatch
         assert abs(dp).max() <= 1e-12 * abs(b.P).max()
     dc = sp.csr_matrix(mine[-1].A) - sp.csr_matrix(ref[-1].A)
     assert abs(dc).max() <= 1e-10 * abs(ref[-1].A).max()
+
+
+def test_truncated_ppe_is_the_same_laplacian_on_the_short_pairs():
+    """``truncated(A, coef K(r_t))`` keeps exactly the unknown pairs within ``r_t`` with
+    their PPE entries, moves every dropped entry onto the diagonal (row sums unchanged),
+    and stays symmetric positive definite."""
+    from mpsimplicit.pressure.implicit import truncated
+    from mpsimplicit.weights import laplacian_kernel
+
+    model, surf, system = tank_system(l0=0.01)
+    A = system.A.tocsr()
+    rt = 2.1 * model.l0
+    coef = 2.0 * 2 / (model.c_laplacian.lam * model.c_laplacian.n0)
+    floor = coef * float(laplacian_kernel(model.weight, rt, model.c_laplacian.re, 0))
+    H = truncated(A, floor)
+    assert H.has_canonical_format and abs(H - H.T).max() <= 1e-12 * abs(H).max()
+    x = model.state.x[system.rows]
+    Hc, Ac = H.tocoo(), A.tocoo()
+    off = Hc.row != Hc.col
+    r = np.linalg.norm(x[Hc.row[off]] - x[Hc.col[off]], axis=1)
+    assert r.max() < rt and np.allclose(Hc.data[off], A[Hc.row[off], Hc.col[off]].A1,
+                                        rtol=0, atol=0)
+    offa = Ac.row != Ac.col
+    ra = np.linalg.norm(x[Ac.row[offa]] - x[Ac.col[offa]], axis=1)
+    assert (ra < rt).sum() == off.sum()            # every short pair kept, no other
+    np.testing.assert_allclose(H.sum(axis=1).A1, A.sum(axis=1).A1, rtol=1e-12,
+                               atol=1e-9 * abs(A).max())
+    assert np.linalg.eigvalsh(H.toarray()).min() > 0
+
+
+def test_renewed_hierarchy_is_its_level_by_level_cycle_and_spd():
+    """A hierarchy built on one configuration, its finest level renewed for moved,
+    reordered particles with a new surface: the compiled cycle equals the level-by-level
+    cycle of the renewed levels (the new matrix, the old prolongation rows carried over
+    by particle, the old coarse levels), is symmetric positive definite, and renewing from
+    ``A`` with a truncation floor gives the same cycle as from the truncated matrix."""
+    from mpsimplicit.pressure.implicit import truncated
+    from mpsimplicit.pressure.implicit.solver import Hierarchy, Level
+
+    model, _, first = tank_system(l0=0.005)
+    ids = model.state.id
+    floor = 0.3 * float(-first.A.data.min())
+    base = Hierarchy(truncated(first.A, floor))
+    assert len(base.levels) >= 3
+    moved = _moved_system(model)
+    perm = np.random.default_rng(3).permutation(moved.rows.size)
+    A = moved.A[perm][:, perm].tocsr()
+    row_ids = ids[moved.rows][perm]
+    where = {int(i): k for k, i in enumerate(ids[first.rows])}
+    slot = np.array([where.get(int(i), -1) for i in row_ids])
+    assert (slot < 0).any() and (slot >= 0).mean() > 0.9
+    H = truncated(A, floor)
+    renewed = base.refreshed(slot, H=H)
+    pick = sp.csr_matrix((np.ones(int((slot >= 0).sum())),
+                          (np.flatnonzero(slot >= 0), slot[slot >= 0])),
+                         shape=(A.shape[0], base.size))
+    P = (pick @ base.levels[0].P).tocsr()
+    levels = [Level(H, P, P.T.tocsr())] + base.levels[1:]
+    rng = np.random.default_rng(13)
+    b = rng.random(A.shape[0])
+    ref = _reference_vcycle(levels, b, renewed.blocks)
+    z = renewed.apply(b)
+    assert np.abs(z - ref).max() <= 1e-11 * np.abs(ref).max()
+    u, v = rng.random((2, b.size))
+    assert abs(u @ renewed.apply(v) - v @ renewed.apply(u)) <= 1e-11 * abs(u @ renewed.apply(v))
+    assert u @ renewed.apply(u) > 0
+    assert np.array_equal(base.refreshed(slot, A=A, floor=floor).apply(b), z)
+    with pytest.raises(ValueError, match="renew the hierarchy that was built"):
+        renewed.refreshed(slot, H=H)
+
+
+def test_refresh_policy_keeps_the_hierarchy_and_reaches_rtol_on_moved_systems():
+    """Policy ``refresh`` with a truncation: the moved, reordered system is solved to the
+    tolerance on the first hierarchy, no rebuild, and its preconditioner is symmetric
+    positive definite."""
+    from mpsimplicit.pressure.implicit import Truncation
+
+    model, _, first = tank_system(l0=0.005)
+    ids = model.state.id
+    floor = Truncation(0.3 * float(-first.A.data.min()))
+    solver = AMGCG(rtol=1e-8, policy="refresh")
+    b0 = np.random.default_rng(1).random(first.rows.size)
+    _, r0 = solver.solve(first.A, b0, ids=ids[first.rows], hierarchy_matrix=floor)
+    assert r0.rebuilt and solver.rebuilds == 1
+    moved = _moved_system(model)
+    perm = np.random.default_rng(3).permutation(moved.rows.size)
+    A = moved.A[perm][:, perm].tocsr()
+    row_ids = ids[moved.rows][perm]
+    b = np.random.default_rng(2).random(A.shape[0])
+    x, res = solver.solve(A, b, ids=row_ids, hierarchy_matrix=floor)
+    assert not res.rebuilt and solver.rebuilds == 1 and res.converged
+    assert np.linalg.norm(b - A @ x) <= 1e-8 * np.linalg.norm(b)
+    M = solver.preconditioner(A, row_ids, hierarchy_matrix=floor)
+    u, v = np.random.default_rng(4).random((2, A.shape[0]))
+    assert abs(u @ M(v) - v @ M(u)) < 1e-10 * abs(u @ M(v))
+    assert u @ M(u) > 0

@@ -18,7 +18,8 @@ from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
 from ..particles import DUMMY
 from ..physics import collision, shifting, turbulence, viscosity
-from ..pressure.implicit import SOURCES, SourceInputs, assemble, detect_free_surface
+from ..pressure.implicit import (SOURCES, SourceInputs, Truncation, assemble,
+                                detect_free_surface)
 from ..pressure.implicit.solver import SolveResult
 from ..pressure.weakly_compressible import tait
 from . import _jit
@@ -124,8 +125,10 @@ def pressure_system(model, n_star, n_old, surface, dt):
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace)
-    if model.c_amg is not None:
-        # assembled only when the solver builds a new hierarchy
+    # the compact-radius matrix of the AMG hierarchy, made only when the solver asks
+    if model.c_amg is not None and model.amg_matrix == "truncated":
+        system.hierarchy_matrix = Truncation(model.amg_floor)
+    elif model.c_amg is not None:
         system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,
                                                    model.weight, model.c_amg, shift,
                                                    kind_lap=model.lap_kind,

@@ -9,7 +9,6 @@ compressibility adds ``rho alpha / dt^2`` to the diagonal.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
@@ -27,8 +26,9 @@ class PPESystem:
     A: sp.csr_matrix
     rows: np.ndarray       # (M,) particle index of each unknown
     unknown: np.ndarray    # (N,) unknown index of each particle, -1 if none
-    #: optional AMG-only matrix on the same rows, or a function returning it (built lazily)
-    hierarchy_matrix: sp.csr_matrix | Callable[[], sp.csr_matrix] | None = None
+    #: optional AMG-only matrix on the same rows, a function returning it (built lazily),
+    #: or a :class:`~.solver.Truncation` of ``A``
+    hierarchy_matrix: object = None
     #: (M,) diagonal of ``A``, as the assembly computed it
     diagonal: np.ndarray | None = None
 

@@ -8,21 +8,33 @@ The hierarchy is built from ``hierarchy_matrix`` when one is given: a compact-ra
 Laplacian on the same unknowns is spectrally close to the wide-radius PPE and several times
 sparser, so its hierarchy is cheaper to build and to apply while CG still solves the PPE
 itself to the requested tolerance (measured at 36k unknowns: setup 97 ms instead of 191 ms,
-17 iterations instead of 16, solve 142 ms instead of 327 ms).
+17 iterations instead of 16, solve 142 ms instead of 327 ms). A :class:`Truncation` asks
+for ``A`` itself restricted to its large entries (:func:`truncated`: for the PPE, the pairs
+within a smaller radius, with the PPE's own coefficients).
 
 Hierarchy policies
 ------------------
 ``"rebuild"``: a new hierarchy for every solve.
 
-``"reuse"`` (default): a hierarchy stays in use over the following steps. Its rows are
+``"reuse"``: a hierarchy stays in use over the following steps. Its rows are
 keyed by particle id, so it still applies after the particles were reordered, some left
 (outflow) or the free surface moved: the preconditioner is ``S^T M S + D_u^{-1}``, with
 ``S`` picking the rows the hierarchy knows, ``M`` its V-cycle, and Jacobi (``D_u`` the
 diagonal of ``A``) for unknowns it does not know. That operator is symmetric positive
 definite, so CG still converges to the same tolerance; only the iteration count grows as
-the particles move away from the configuration the hierarchy was built on. The rebuild
-rule is deterministic (a run repeats bit for bit, and a restart equals the uninterrupted
-run): rebuild when
+the particles move away from the configuration the hierarchy was built on.
+
+``"refresh"`` (default): as ``"reuse"``, but at every solve the kept hierarchy's finest
+level is renewed (:meth:`Hierarchy.refreshed`): the current compact-radius matrix as the
+finest matrix, the prolongation's rows carried over by particle id, the coarse levels
+kept. The renewed cycle is symmetric positive definite as well, and it does not go stale
+at the finest level, which is where a kept hierarchy loses most: on the flume a kept
+hierarchy went from 15 to 26 iterations in 30 steps, the renewed one stayed at 15-16.
+A renewal costs 2.4 ms at 36k unknowns (1.2 ms of it the truncation), against 20-40 ms for
+a build.
+
+Both keeping policies rebuild by one deterministic rule (a run repeats bit for bit, and a
+restart equals the uninterrupted run): rebuild when
 
 - there is no hierarchy, the caller gave no particle ids, or the last solve failed;
 - fewer than ``min_coverage`` of the unknowns are known to the hierarchy;
@@ -51,6 +63,7 @@ import scipy.sparse as sp
 from pyamg.aggregation import fit_candidates, standard_aggregation
 from pyamg.strength import symmetric_strength_of_connection
 
+from ...workspace import Workspace
 from . import _pcg
 
 
@@ -61,7 +74,7 @@ class SolveResult:
     iterations: int
     residual: float        # ||b - A x|| / ||b|| (0 when b = 0)
     converged: bool
-    setup_time: float      # s, AMG hierarchy construction (0 when reused)
+    setup_time: float      # s, AMG hierarchy: built, renewed or mapped to these rows
     solve_time: float      # s, CG iterations
     rebuilt: bool = False  # a new hierarchy was built for this solve
 
@@ -165,29 +178,111 @@ class Hierarchy:
     BLOCK_ROWS = 4096
     MAX_BLOCKS = 8
 
-    def __init__(self, H: sp.csr_matrix):
-        levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS)
-        self.sizes = np.array([lvl.A.shape[0] for lvl in levels], dtype=np.int64)
-        self.size = int(self.sizes[0])
-        fine = [sp.csr_matrix(lvl.A, copy=True) for lvl in levels[:-1]]
-        for m in fine:
-            m.sum_duplicates()          # canonical: sorted rows, one entry per column
-        a = _pack(fine)
-        upper, diag = _diagonal_split(fine, self.sizes)
-        r = _pack([lvl.R for lvl in levels[:-1]])
-        p = _pack([lvl.P for lvl in levels[:-1]])
-        coarse = levels[-1].A.toarray()
-        # symmetric by construction; the pseudo-inverse only differs from the inverse on a
-        # singular coarse operator (a closed domain without a pressure reference)
-        coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
-        v_off = np.zeros(self.sizes.size + 1, dtype=np.int64)
-        np.cumsum(self.sizes, out=v_off[1:])
+    def __init__(self, H: sp.csr_matrix | None = None, levels: list[Level] | None = None,
+                 coarse_inv: np.ndarray | None = None):
+        """The hierarchy of ``H`` (:func:`smoothed_aggregation`), or, given ``levels``,
+        those levels as they are (``coarse_inv``: the coarsest matrix's inverse, when the
+        caller has it)."""
+        if levels is None:
+            levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS)
+        fine = [_canonical(lvl.A) for lvl in levels[:-1]]
+        if coarse_inv is None:
+            coarse = levels[-1].A.toarray()
+            # symmetric by construction; the pseudo-inverse only differs from the inverse on
+            # a singular coarse operator (a closed domain without a pressure reference)
+            coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
+        sizes = np.array([lvl.A.shape[0] for lvl in levels], dtype=np.int64)
+        # the packed arrays of :meth:`refreshed` (each renewal overwrites the last one's)
+        self._workspace = Workspace()
+        if len(levels) > 1:
+            P0, R0 = levels[0].P, levels[0].R
+            self._p0 = (P0.indptr.astype(np.int64), _u32(P0.indices), P0.data)
+            self._r0 = (R0.indptr.astype(np.int64), _u32(R0.indices), R0.data)
+        self._assemble(levels, sizes, _pack(fine), _pack([lvl.R for lvl in levels[:-1]]),
+                       _pack([lvl.P for lvl in levels[:-1]]), *_diagonal_split(fine, sizes),
+                       coarse_inv)
+
+    def _assemble(self, levels, sizes, a, r, p, upper, diag, coarse_inv):
+        """Keep the packed levels (``a``, ``r``, ``p``: :func:`_pack` of the level
+        matrices, restrictions and prolongations) and the work vectors."""
+        self.levels, self.sizes, self.size = levels, sizes, int(sizes[0])
+        self._a, self._r, self._p, self._upper, self._diag = a, r, p, upper, diag
+        self.coarse_inv = coarse_inv
+        v_off = np.zeros(sizes.size + 1, dtype=np.int64)
+        np.cumsum(sizes, out=v_off[1:])
+        self.v_off = v_off
         work = [np.zeros(int(v_off[-1])) for _ in range(3)]
-        self.blocks = self.smoother_blocks(self.sizes)
-        self.packed = (self.sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, self.blocks,
-                       *work)
-        self.levels = levels
+        self.blocks = self.smoother_blocks(sizes)
+        self.packed = (sizes, v_off, *a, upper, diag, *r, *p, coarse_inv, self.blocks, *work)
         self._none = np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
+
+    def refreshed(self, slot: np.ndarray, H: sp.csr_matrix | None = None,
+                  A: sp.csr_matrix | None = None, floor: float = 0.0) -> "Hierarchy":
+        """This hierarchy with its finest level renewed, on the current unknowns: the
+        finest matrix is ``H``, or else ``A`` truncated at ``floor`` (:func:`truncated`,
+        written straight into the packed arrays); the prolongation's rows are carried over
+        by particle, ``slot[k]`` the row of this hierarchy that unknown ``k`` was (-1: an
+        unknown it did not know, whose row stays empty: the smoother alone reaches it).
+        The coarser levels are kept as they are. The renewed hierarchy's packed arrays are
+        this one's workspace: the next renewal overwrites them.
+
+        A V-cycle whose smoother is a convergent splitting of the fine matrix, with
+        ``R = P^T`` and a symmetric positive definite coarse operator, is itself
+        symmetric positive definite, whether or not the coarse operator is the Galerkin
+        product of the fine one: the cycle is the symmetrised smoother plus
+        ``(I - M^-T A) P A_c^-1 P^T (I - A M^-1)``. So the renewed hierarchy is a valid CG
+        preconditioner. What goes stale as particles move is mostly the finest level: on
+        the flume (l0 = 0.005 m, a hierarchy built at step 800 and kept), 15 CG iterations
+        fresh, 26 after 30 steps with the whole hierarchy kept, 15-16 over those 30 steps
+        with the finest level renewed every step."""
+        if self.levels is None:
+            raise ValueError("renew the hierarchy that was built, not a renewed one")
+        if len(self.levels) == 1:                  # the coarse level alone: a new inverse
+            return Hierarchy(levels=[Level(_canonical(sp.csr_matrix(H)) if H is not None
+                                           else truncated(A, floor))])
+        ws = self._workspace
+        src = H if H is not None else A
+        n = src.shape[0]
+        sizes = self.sizes.copy()
+        sizes[0] = n
+        # the coarser levels' diagonals and upper bounds are kept as they are
+        keep = slice(int(self.v_off[1]), None)
+        upper = ws.get("upper", n + self._upper[keep].size, np.uint64)
+        diag = ws.get("diag", upper.size, np.float64)
+        upper[n:] = self._upper[keep]
+        diag[n:] = self._diag[keep]
+        if H is not None:
+            H = _canonical(H if sp.isspmatrix_csr(H) else sp.csr_matrix(H))
+            a = _packed_with_first(self._a, n, H.nnz, ws, "a")
+            a[0][:n + 1] = H.indptr
+            a[1][:H.nnz] = H.indices
+            a[2][:H.nnz] = H.data
+            _pcg.diagonal_split(a[0][:n + 1], a[1][:H.nnz], a[2][:H.nnz], upper[:n],
+                                diag[:n])
+        else:
+            A = _sorted(A)
+            row_nnz = ws.get("row_nnz", n, np.int64)
+            _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+            nnz = int(row_nnz.sum())
+            a = _packed_with_first(self._a, n, nnz, ws, "a")
+            ptr = a[0][:n + 1].view(np.int64)
+            ptr[0] = 0
+            np.cumsum(row_nnz, out=ptr[1:])
+            _pcg.truncate_fill(A.indptr, A.indices, A.data, float(floor), ptr, a[1][:nnz],
+                               a[2][:nnz], upper[:n].view(np.int64), diag[:n])
+        slot = np.asarray(slot, dtype=np.int64)
+        lengths = np.diff(self._p0[0])
+        nnz = int(lengths[slot[slot >= 0]].sum())
+        p = _packed_with_first(self._p, n, nnz, ws, "p")
+        r = _packed_with_first(self._r, self.levels[0].P.shape[1], nnz, ws, "r")
+        _pcg.rekey_prolongation(self._p0, self._r0, slot,
+                                (p[0][:n + 1].view(np.int64), p[1][:nnz], p[2][:nnz]),
+                                (r[0][:int(self.sizes[1]) + 1].view(np.int64), r[1][:nnz],
+                                 r[2][:nnz]))
+        new = object.__new__(Hierarchy)
+        new._workspace = None
+        new._assemble(None, sizes, a, r, p, upper, diag, self.coarse_inv)
+        return new
 
     @classmethod
     def smoother_blocks(cls, sizes) -> np.ndarray:
@@ -207,6 +302,27 @@ class Hierarchy:
         return z
 
 
+def _canonical(m):
+    """``m`` with sorted column indices and no duplicates (what the compiled sweeps
+    assume): itself when it is so, else a canonical copy."""
+    if m.has_canonical_format:
+        return m
+    m = sp.csr_matrix(m, copy=True)
+    m.sum_duplicates()
+    return m
+
+
+def _sorted(A):
+    """``A`` as CSR with sorted rows (itself when it is so: the assembly's matrices are)."""
+    A = A if sp.isspmatrix_csr(A) else sp.csr_matrix(A)
+    return A if A.has_sorted_indices else A.sorted_indices()
+
+
+def _u32(a):
+    """Column indices as the compiled kernels take them (a view when already 32-bit)."""
+    return a.view(np.uint32) if a.dtype == np.int32 else a.astype(np.uint32)
+
+
 def _diagonal_split(mats, sizes):
     """Per row of every level (sorted rows): the first entry past the diagonal and the
     diagonal (0 where absent), laid out like the level vectors (the coarsest level's part
@@ -216,11 +332,8 @@ def _diagonal_split(mats, sizes):
     off = 0
     for m in mats:
         n = m.shape[0]
-        rows = np.repeat(np.arange(n), np.diff(m.indptr))
-        # entries at or left of the diagonal, counted per row
-        upto = np.bincount(rows[m.indices <= rows], minlength=n)
-        upper[off:off + n] = m.indptr[:-1] + upto
-        diag[off:off + n] = m.diagonal()
+        _pcg.diagonal_split(m.indptr.astype(np.uint64), m.indices.astype(np.uint32),
+                            m.data, upper[off:off + n], diag[off:off + n])
         off += n
     return upper, diag
 
@@ -233,22 +346,75 @@ def _pack(mats):
     for k, m in enumerate(mats):
         po[k + 1] = po[k] + m.shape[0] + 1
         no[k + 1] = no[k] + m.nnz
-    if not mats:
-        return (np.zeros(1, np.uint64), np.zeros(0, np.uint32), np.zeros(0), po, no)
-    ptr = np.concatenate([m.indptr for m in mats]).astype(np.uint64)
-    idx = np.concatenate([m.indices for m in mats]).astype(np.uint32)
-    val = np.concatenate([m.data for m in mats]).astype(np.float64)
+    ptr = np.zeros(int(po[-1]) if mats else 1, dtype=np.uint64)
+    idx = np.empty(int(no[-1]), dtype=np.uint32)
+    val = np.empty(int(no[-1]))
+    for k, m in enumerate(mats):
+        ptr[po[k]:po[k + 1]] = m.indptr
+        idx[no[k]:no[k + 1]] = m.indices
+        val[no[k]:no[k + 1]] = m.data
     return ptr, idx, val, po, no
+
+
+def _packed_with_first(packed, rows, nnz, ws, name):
+    """Arrays for :func:`_pack` output whose first matrix is replaced by one of ``rows``
+    rows and ``nnz`` entries, in workspace ``ws`` under ``name``: the other matrices are
+    copied (each one's row pointers count from its own first entry), the first one's
+    places are left for the caller to fill. Returns ``(ptr, idx, val, po, no)``."""
+    ptr, idx, val, po, no = packed
+    po2 = po - po[1] + (rows + 1)
+    po2[0] = 0
+    no2 = no - no[1] + nnz
+    no2[0] = 0
+    ptr2 = ws.get(name + "_ptr", int(po2[-1]), np.uint64)
+    idx2 = ws.get(name + "_idx", int(no2[-1]), np.uint32)
+    val2 = ws.get(name + "_val", int(no2[-1]), np.float64)
+    ptr2[rows + 1:] = ptr[int(po[1]):]
+    idx2[nnz:] = idx[int(no[1]):]
+    val2[nnz:] = val[int(no[1]):]
+    return ptr2, idx2, val2, po2, no2
+
+
+@dataclass(frozen=True)
+class Truncation:
+    """A ``hierarchy_matrix`` for :meth:`AMGCG.solve`: the hierarchy is built from ``A``
+    itself without its off-diagonal entries of magnitude below ``floor`` (:func:`truncated`),
+    and renewed from it at every solve (policy ``"refresh"``) without a matrix object."""
+    floor: float
+
+
+def truncated(A: sp.csr_matrix, floor: float) -> sp.csr_matrix:
+    """``A`` (symmetric, off-diagonal entries negative) without its
+    off-diagonal entries of magnitude below ``floor``, each dropped entry added to the
+    diagonal (:func:`._pcg.truncate_fill`), in new arrays. For the PPE matrix, whose
+    off-diagonal entries are ``-coef K(r)`` with a decreasing kernel ``K``, that is the
+    same Laplacian on the pairs within the radius where ``coef K = floor``, with the
+    surface particles' share of the diagonal kept whole: positive definite where every
+    cluster of the kept pairs reaches a surface particle within ``A``'s radius."""
+    A = _sorted(A)
+    n = A.shape[0]
+    row_nnz = np.empty(n, dtype=np.int64)
+    _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(row_nnz, out=ptr[1:])
+    idx = np.empty(int(ptr[-1]), dtype=np.uint32)
+    val = np.empty(int(ptr[-1]))
+    _pcg.truncate_fill(A.indptr, A.indices, A.data, float(floor), ptr, idx, val,
+                       np.empty(n, dtype=np.int64), np.empty(n))
+    index = np.int32 if ptr[-1] < 2**31 else np.int64
+    H = sp.csr_matrix((val, idx.astype(index), ptr.astype(index)), shape=(n, n), copy=False)
+    H.has_canonical_format = True
+    return H
 
 
 class AMGCG:
     """PCG with a smoothed-aggregation AMG preconditioner and a hierarchy reuse policy
     (module docstring)."""
 
-    policies = ("reuse", "rebuild")
+    policies = ("refresh", "reuse", "rebuild")
 
     def __init__(self, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 500,
-                 policy: str = "reuse", rebuild_iterations: int = 30, max_age: int = 100,
+                 policy: str = "refresh", rebuild_iterations: int = 30, max_age: int = 100,
                  min_coverage: float = 0.99):
         if policy not in self.policies:
             raise ValueError(f"unknown AMG policy {policy!r}; choose {self.policies}")
@@ -322,11 +488,28 @@ class AMGCG:
             dinv = 1.0 / np.asarray(diagonal, dtype=float)
         return known, slot[known], dinv
 
-    def preconditioner(self, A, ids):
-        """The preconditioner for ``A`` whose rows are the particles ``ids``, as a function
-        ``r -> z``."""
+    def _current(self, A, ids, hierarchy_matrix=None, slot=None):
+        """The hierarchy and the ``(known, target, dinv)`` map to apply it to ``A`` (rows:
+        the particles ``ids``): under ``"refresh"`` the kept hierarchy with its finest
+        level renewed from ``hierarchy_matrix`` (default ``A``), which then needs no map
+        (renewed even when the unknowns are the ones it was built on: their matrix has
+        changed); otherwise the kept hierarchy through :meth:`_map`."""
         hier = self.hierarchy
-        known, target, dinv = self._map(A, ids)
+        if self.policy != "refresh" or ids is None:
+            return hier, self._map(A, ids, slot)
+        slot = self._slots(np.asarray(ids, dtype=np.int64)) if slot is None else slot
+        if isinstance(hierarchy_matrix, Truncation):
+            hier = hier.refreshed(slot, A=A, floor=hierarchy_matrix.floor)
+        else:
+            H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
+            hier = hier.refreshed(slot, H=A if H is None else H)
+        return hier, hier._none
+
+    def preconditioner(self, A, ids, hierarchy_matrix=None):
+        """The preconditioner for ``A`` whose rows are the particles ``ids``, as a function
+        ``r -> z`` (``hierarchy_matrix``: as in :meth:`solve`)."""
+        hier, (known, target, dinv) = self._current(A, np.asarray(ids, dtype=np.int64),
+                                                    hierarchy_matrix)
         hb, hz = np.zeros(hier.size), np.zeros(hier.size)
 
         def apply(r):
@@ -382,14 +565,21 @@ class AMGCG:
                 and self.hierarchy is not None else None)
         rebuilt = self._needs_rebuild(ids, A.shape[0], slot)
         if rebuilt:
-            H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
-            # a copy of A: A may live in a workspace that the next assembly overwrites
-            self._build(A.copy() if H is None else H, ids)
+            if isinstance(hierarchy_matrix, Truncation):
+                H = truncated(A, hierarchy_matrix.floor)
+            else:
+                H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
+                # a copy: A may live in a workspace that the next assembly overwrites
+                H = A.copy() if H is None else H
+            self._build(H, ids)
             slot = None
-        known, target, dinv = self._map(A, ids, slot, diagonal)
+        if self.policy == "refresh" and not rebuilt:
+            hier, mapping = self._current(A, ids, hierarchy_matrix, slot)
+        else:
+            hier, mapping = self.hierarchy, self._map(A, ids, slot, diagonal)
         t1 = time.perf_counter()
-        x, it, converged = pcg(A, b, self.hierarchy, (known, target, dinv), x0,
-                               max(self.rtol * nb, self.atol), self.maxiter)
+        x, it, converged = pcg(A, b, hier, mapping, x0, max(self.rtol * nb, self.atol),
+                               self.maxiter)
         t2 = time.perf_counter()
         A = sp.csr_matrix(A)
         res = float(_pcg.residual_norm(*_unsigned(A), np.ascontiguousarray(A.data, float),
@@ -400,8 +590,7 @@ class AMGCG:
         else:
             self.extra_iterations += max(0, it - self.reference_iterations)
         self.failed = not converged
-        return x, SolveResult(it, res, converged, t1 - t0 if rebuilt else 0.0, t2 - t1,
-                              rebuilt)
+        return x, SolveResult(it, res, converged, t1 - t0, t2 - t1, rebuilt)
 
 
 def _unsigned(A):
