@@ -30,8 +30,9 @@ finest matrix, the prolongation's rows carried over by particle id, the coarse l
 kept. The renewed cycle is symmetric positive definite as well, and it does not go stale
 at the finest level, which is where a kept hierarchy loses most: on the flume a kept
 hierarchy went from 15 to 26 iterations in 30 steps, the renewed one stayed at 15-16.
-A renewal costs 2.4 ms at 36k unknowns (1.2 ms of it the truncation), against 20-40 ms for
-a build.
+A renewal from a truncation took 2.4 ms at 36k unknowns in a loop of its own (4.8 ms in a
+step's profile, in a slower window: the truncation 2.8 ms of it), against 20-40 ms for a
+build.
 
 Both keeping policies rebuild by one deterministic rule (a run repeats bit for bit, and a
 restart equals the uninterrupted run): rebuild when
