@@ -257,13 +257,16 @@ def test_plot_and_animate(tmp_path):
 
 
 # -- checkpoint / restart ----------------------------------------------------------------------
-def test_restart_is_bitwise_identical(tmp_path):
+@pytest.mark.parametrize("n", [12, 30])
+def test_restart_is_bitwise_identical(tmp_path, n):
     """Run 0.2 s straight, and 0.1 s + restart to 0.2 s: identical x, u, p, and the same
-    output file contents."""
-    kw = dict(l0=0.146 / 12, output_interval=0.02)
+    output file contents. At L/12 the AMG hierarchy is one dense level; at L/30 it has
+    coarse levels, which the restart rebuilds from the checkpoint and then renews."""
+    kw = dict(l0=0.146 / n, output_interval=0.02)
     m, c = cases.build("dam-break", t_end=0.2, **kw)
     a = Simulation(m, 0.2, 0.02, path=tmp_path / "A" / "d.h5", case="dam-break",
                    config=c).run()
+    assert (len(m.solver.hierarchy.levels) > 1) == (n == 30)
     m, c = cases.build("dam-break", t_end=0.1, **kw)
     Simulation(m, 0.1, 0.02, path=tmp_path / "B" / "d.h5", case="dam-break", config=c).run()
     b = Simulation.restart(tmp_path / "B" / "d.checkpoint.h5", t_end=0.2).run()
