@@ -204,7 +204,7 @@ SOLVER = [
       "(cheaper, CG still solves the PPE); 0 or >= re_laplacian: from the PPE itself", 0.0),
     P("amg_matrix", "str", "truncated", "-",
       "that compact-radius matrix: truncated (the PPE's own entries within amg_radius, "
-      "the dropped ones taken off the diagonal) or reassembled (the PPE assembled anew "
+      "each dropped entry added to the diagonal) or reassembled (the PPE assembled anew "
       "with the weight of radius amg_radius)", choices=("truncated", "reassembled")),
     P("amg_policy", "str", "refresh", "-",
       "AMG hierarchy: refresh (kept over steps with its finest level renewed every step), "

@@ -198,6 +198,7 @@ class Hierarchy:
         if len(levels) > 1:
             P0, R0 = levels[0].P, levels[0].R
             self._p0 = (P0.indptr.astype(np.int64), _u32(P0.indices), P0.data)
+            self._p0_lengths = np.diff(self._p0[0])
             self._r0 = (R0.indptr.astype(np.int64), _u32(R0.indices), R0.data)
         self._assemble(levels, sizes, _pack(fine), _pack([lvl.R for lvl in levels[:-1]]),
                        _pack([lvl.P for lvl in levels[:-1]]), *_diagonal_split(fine, sizes),
@@ -261,19 +262,17 @@ class Hierarchy:
             _pcg.diagonal_split(a[0][:n + 1], a[1][:H.nnz], a[2][:H.nnz], upper[:n],
                                 diag[:n])
         else:
-            A = _sorted(A)
-            row_nnz = ws.get("row_nnz", n, np.int64)
-            _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
-            nnz = int(row_nnz.sum())
-            a = _packed_with_first(self._a, n, nnz, ws, "a")
-            ptr = a[0][:n + 1].view(np.int64)
-            ptr[0] = 0
-            np.cumsum(row_nnz, out=ptr[1:])
-            _pcg.truncate_fill(A.indptr, A.indices, A.data, float(floor), ptr, a[1][:nnz],
-                               a[2][:nnz], upper[:n].view(np.int64), diag[:n])
+            made = {}
+
+            def place(nnz):             # the finest level's places in the packed arrays
+                made["a"] = packed = _packed_with_first(self._a, n, nnz, ws, "a")
+                return packed[0][:n + 1].view(np.int64), packed[1][:nnz], packed[2][:nnz]
+
+            _truncate(A, floor, ws.get("row_nnz", n, np.int64), place,
+                      upper[:n].view(np.int64), diag[:n])
+            a = made["a"]
         slot = np.asarray(slot, dtype=np.int64)
-        lengths = np.diff(self._p0[0])
-        nnz = int(lengths[slot[slot >= 0]].sum())
+        nnz = int(self._p0_lengths[slot[slot >= 0]].sum())
         p = _packed_with_first(self._p, n, nnz, ws, "p")
         r = _packed_with_first(self._r, self.levels[0].P.shape[1], nnz, ws, "r")
         _pcg.rekey_prolongation(self._p0, self._r0, slot,
@@ -384,6 +383,20 @@ class Truncation:
     floor: float
 
 
+def _truncate(A, floor, row_nnz, place, upper, diag):
+    """:func:`truncated`'s two passes (:func:`._pcg.truncate_count`, then
+    :func:`._pcg.truncate_fill`) into the arrays ``place(nnz)`` returns, ``(ptr, idx,
+    val)`` with ``ptr`` 64-bit; ``upper`` and ``diag`` get each row's first entry past the
+    diagonal and its diagonal. Returns ``(ptr, idx, val)``."""
+    A = _sorted(A)
+    _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+    ptr, idx, val = place(int(row_nnz.sum()))
+    ptr[0] = 0
+    np.cumsum(row_nnz, out=ptr[1:])
+    _pcg.truncate_fill(A.indptr, A.indices, A.data, float(floor), ptr, idx, val, upper, diag)
+    return ptr, idx, val
+
+
 def truncated(A: sp.csr_matrix, floor: float) -> sp.csr_matrix:
     """``A`` (symmetric, off-diagonal entries negative) without its
     off-diagonal entries of magnitude below ``floor``, each dropped entry added to the
@@ -392,16 +405,12 @@ def truncated(A: sp.csr_matrix, floor: float) -> sp.csr_matrix:
     same Laplacian on the pairs within the radius where ``coef K = floor``, with the
     surface particles' share of the diagonal kept whole: positive definite where every
     cluster of the kept pairs reaches a surface particle within ``A``'s radius."""
-    A = _sorted(A)
     n = A.shape[0]
-    row_nnz = np.empty(n, dtype=np.int64)
-    _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
-    ptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(row_nnz, out=ptr[1:])
-    idx = np.empty(int(ptr[-1]), dtype=np.uint32)
-    val = np.empty(int(ptr[-1]))
-    _pcg.truncate_fill(A.indptr, A.indices, A.data, float(floor), ptr, idx, val,
-                       np.empty(n, dtype=np.int64), np.empty(n))
+    ptr, idx, val = _truncate(
+        A, floor, np.empty(n, dtype=np.int64),
+        lambda nnz: (np.empty(n + 1, dtype=np.int64), np.empty(nnz, dtype=np.uint32),
+                     np.empty(nnz)),
+        np.empty(n, dtype=np.int64), np.empty(n))
     index = np.int32 if ptr[-1] < 2**31 else np.int64
     H = sp.csr_matrix((val, idx.astype(index), ptr.astype(index)), shape=(n, n), copy=False)
     H.has_canonical_format = True
@@ -489,7 +498,7 @@ class AMGCG:
             dinv = 1.0 / np.asarray(diagonal, dtype=float)
         return known, slot[known], dinv
 
-    def _current(self, A, ids, hierarchy_matrix=None, slot=None):
+    def _current(self, A, ids, hierarchy_matrix=None, slot=None, diagonal=None):
         """The hierarchy and the ``(known, target, dinv)`` map to apply it to ``A`` (rows:
         the particles ``ids``): under ``"refresh"`` the kept hierarchy with its finest
         level renewed from ``hierarchy_matrix`` (default ``A``), which then needs no map
@@ -497,7 +506,7 @@ class AMGCG:
         changed); otherwise the kept hierarchy through :meth:`_map`."""
         hier = self.hierarchy
         if self.policy != "refresh" or ids is None:
-            return hier, self._map(A, ids, slot)
+            return hier, self._map(A, ids, slot, diagonal)
         slot = self._slots(np.asarray(ids, dtype=np.int64)) if slot is None else slot
         if isinstance(hierarchy_matrix, Truncation):
             hier = hier.refreshed(slot, A=A, floor=hierarchy_matrix.floor)
@@ -574,10 +583,10 @@ class AMGCG:
                 H = A.copy() if H is None else H
             self._build(H, ids)
             slot = None
-        if self.policy == "refresh" and not rebuilt:
-            hier, mapping = self._current(A, ids, hierarchy_matrix, slot)
+        if rebuilt:                     # built on these rows: it applies directly
+            hier, mapping = self.hierarchy, self.hierarchy._none
         else:
-            hier, mapping = self.hierarchy, self._map(A, ids, slot, diagonal)
+            hier, mapping = self._current(A, ids, hierarchy_matrix, slot, diagonal)
         t1 = time.perf_counter()
         x, it, converged = pcg(A, b, hier, mapping, x0, max(self.rtol * nb, self.atol),
                                self.maxiter)
