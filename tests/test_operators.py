@@ -69,18 +69,25 @@ def test_rows_subset_leaves_others_zero():
     assert nd[3] > 0 and nd[5] > 0 and np.count_nonzero(nd) == 2
 
 
+def _jittered_cloud(dim, n, periodic, seed):
+    """A unit lattice of ``n^dim`` points jittered by up to 0.3, periodic on axis 0 or
+    not: ``(rng, x, period)``."""
+    rng = np.random.default_rng(seed)
+    x = lattice_points(dim, n) + rng.uniform(-0.3, 0.3, (n**dim, dim))
+    period = np.zeros(dim)
+    if periodic:
+        period[0] = float(n)
+        x[:, 0] %= n
+    return rng, x, period
+
+
 @pytest.mark.parametrize("dim,n,periodic", [(2, 14, False), (2, 14, True), (3, 8, False)])
 def test_fused_kernels_match_dense_reference(dim, n, periodic):
     """The one-pass kernels (number density with count; the minimum-pressure gradient)
     against direct dense formulas on a jittered cloud, periodic on axis 0 or not."""
     w = get_weight("koshizuka")
     re = 2.1
-    rng = np.random.default_rng(3)
-    x = lattice_points(dim, n) + rng.uniform(-0.3, 0.3, (n**dim, dim))
-    period = np.zeros(dim)
-    if periodic:
-        period[0] = float(n)
-        x[:, 0] %= n
+    rng, x, period = _jittered_cloud(dim, n, periodic, seed=3)
     c = lattice_constants(w, re, 1.0, dim)
     g = ops.Geometry.of(x, neighbors_for(x, re, period=period, skin=0.5))
     phi = rng.random(len(x))
@@ -98,3 +105,26 @@ def test_fused_kernels_match_dense_reference(dim, n, periodic):
     e = r * (wij / np.where(near, dist**2, 1.0))[..., None]
     ref = (dim / c.n0) * np.einsum("ij,ijk->ik", phi[None, :] - phat[:, None], e)
     assert np.allclose(grad, ref, rtol=1e-10, atol=1e-12 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("dim,n,periodic", [(2, 14, False), (2, 14, True), (3, 8, False)])
+def test_density_and_divergence_in_one_pass_equal_the_two_kernels(dim, n, periodic):
+    """:func:`density_count_and_divergence` (the predicted state's pass) gives the bits of
+    :func:`density_and_count` and :func:`divergence` (a larger radius), and leaves the
+    divergence of the rows it is not asked for at zero."""
+    w = get_weight("koshizuka")
+    rng, x, period = _jittered_cloud(dim, n, periodic, seed=11)
+    c = lattice_constants(w, 3.0, 1.0, dim)
+    g = ops.Geometry.of(x, neighbors_for(x, 3.0, period=period, skin=0.5))
+    u = rng.normal(size=x.shape)
+    want = rng.random(len(x)) < 0.8
+    nd, cnt, div = ops.density_count_and_divergence(g, u, w, 2.1, c, with_divergence=want)
+    nd_ref, cnt_ref = ops.density_and_count(g, w, 2.1)
+    div_ref = ops.divergence(g, u, w, c, rows=np.flatnonzero(want))
+    assert np.array_equal(nd, nd_ref) and np.array_equal(cnt, cnt_ref)
+    assert np.array_equal(div, div_ref) and np.count_nonzero(div[~want]) == 0
+    assert np.count_nonzero(div[want]) == want.sum()
+    _, _, every = ops.density_count_and_divergence(g, u, w, 2.1, c)
+    assert np.array_equal(every, ops.divergence(g, u, w, c))
+    with pytest.raises(ValueError, match="with_divergence has shape"):
+        ops.density_count_and_divergence(g, u, w, 2.1, c, with_divergence=want[:-1])

@@ -42,6 +42,28 @@ def test_matrix_symmetric_positive_definite():
     assert A.has_sorted_indices
 
 
+def test_assembly_rows_hold_together_when_a_position_is_nan():
+    """A non-finite position (a blow-up between two neighbour builds) reaches the
+    assembly: its pairs count as beyond the radius in the row count and in the fill
+    alike, so the CSR arrays stay well formed (no row runs into the next), the particle
+    keeps only its diagonal, and every other row is the clean matrix's row without it."""
+    model, surf, clean = tank_system()
+    s = model.state
+    x = s.x.copy()
+    k = int(np.flatnonzero((s.kind == 0) & ~surf)[100])
+    x[k] = np.nan
+    bad = assemble(x, model.neighbors, s.kind, surf, model.weight, model.c_laplacian)
+    A, ref = bad.A, clean.A
+    A.check_format(full_check=True)
+    r = int(bad.unknown[k])
+    assert r >= 0 and list(A.indices[A.indptr[r]:A.indptr[r + 1]]) == [r]
+    assert np.all(np.isfinite(A.data))
+    keep = np.setdiff1d(np.arange(A.shape[0]), [r])
+    off = ref[keep][:, keep] - A[keep][:, keep]
+    assert abs(off - sp.diags(off.diagonal())).max() == 0       # the couplings all equal
+    assert ref[r].nnz > 10
+
+
 def test_assembly_matches_dense_reference():
     model, surf, system = tank_system()
     s = model.state

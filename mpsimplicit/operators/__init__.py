@@ -81,6 +81,26 @@ def density_and_count(g: Geometry, weight: WeightFunction, re: float, rows=None)
     return n_out, c_out
 
 
+def density_count_and_divergence(g: Geometry, u, weight: WeightFunction, re: float,
+                                 c: LatticeConstants, with_divergence=None):
+    """:func:`density_and_count` within ``re`` and :func:`divergence` of ``u`` (N, d) with
+    ``c`` (its radius and ``n0``) in one pass over the pairs, the same bits as the two
+    calls: ``(n, count, div)``. ``with_divergence`` (N,) bool: the particles whose
+    divergence is wanted (default all); the others' entries stay zero."""
+    n, d = g.x.shape
+    n_out = np.zeros(n)
+    c_out = np.zeros(n, dtype=np.int64)
+    div = np.zeros(n)
+    want = (np.ones(n, dtype=np.bool_) if with_divergence is None
+            else np.asarray(with_divergence, dtype=np.bool_))
+    if want.shape != (n,):
+        raise ValueError(f"with_divergence has shape {want.shape}; expected ({n},)")
+    _jit.density_count_divergence(_rows(None, n), g.x, np.asarray(u, float), g.indptr,
+                                  g.indices, g.period, re, c.re, weight.code, d / c.n0, want,
+                                  n_out, c_out, div)
+    return n_out, c_out, div
+
+
 #: Gradient variants: name -> reference. ``minimum=True`` asks for the repulsive pressure
 #: form (Koshizuka & Oka's ``phi_hat_i = min(phi_i, min_j phi_j)``).
 GRADIENTS = {
@@ -185,5 +205,6 @@ def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=
 
 
 __all__ = ["Geometry", "GRADIENTS", "number_density", "neighbor_count", "density_and_count",
+           "density_count_and_divergence",
            "gradient", "strain_rate", "divergence", "density_rate", "neighbor_average",
            "laplacian"]

@@ -54,6 +54,46 @@ def density_and_count(rows, x, indptr, indices, period, re, wkind, n_out, c_out)
 
 
 @njit(cache=True, parallel=True)
+def density_count_divergence(rows, x, u, indptr, indices, period, re_n, re_div, wkind, coef,
+                             with_div, n_out, c_out, div_out):
+    """:func:`density_and_count` within ``re_n`` and, for the rows with ``with_div[i]``,
+    :func:`divergence` of ``u`` within ``re_div``, in one pass over the pairs: each pair's
+    displacement and distance once for both (the predicted state of a step needs both at
+    the same positions). The same sums in the same order as the two kernels, so the same
+    bits. 40k dam break, one process, interleaved, every row: 12.6 ms for the two kernels,
+    6.5 ms fused (a slow window)."""
+    d = x.shape[1]
+    ren2 = re_n * re_n
+    red2 = re_div * re_div
+    rmin2 = (R_GUARD * re_div) ** 2
+    for r in prange(rows.size):
+        i = rows[r]
+        want = with_div[i]
+        s = 0.0
+        c = 0
+        dv = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            dx, dy, dz = disp_vector(x, i, j, period)
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= ren2 and (r2 >= red2 or not want):
+                continue
+            rr = np.sqrt(r2)
+            if r2 < ren2:
+                s += weight(rr, re_n, wkind)
+                c += 1
+            if want and r2 < red2:
+                dot = (u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy
+                if d == 3:
+                    dot += (u[j, 2] - u[i, 2]) * dz
+                dv += dot * weight(rr, re_div, wkind) / max(r2, rmin2)
+        n_out[i] = s
+        c_out[i] = c
+        if want:
+            div_out[i] = coef * dv
+
+
+@njit(cache=True, parallel=True)
 def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, out):
     """``(d/n0) sum_j (phi_j - phi_hat_i) r_ij w_ij / r^2``; ``phi_hat_i = phi_i`` or, with
     ``use_min``, ``min(phi_i, min_j phi_j)`` over neighbours within ``re``.

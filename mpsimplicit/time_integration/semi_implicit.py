@@ -50,18 +50,19 @@ def step(model, dt: float) -> StepInfo:
     s = model.state
     fluid = model.fluid_rows
     with phase(model, "explicit"):
-        n_old = number_density(model) if model.source_needs_old_density else None
+        # the PPE's particles only: the source is read there (dummies take no part)
+        n_old = (number_density(model, rows=np.flatnonzero(s.kind != DUMMY))
+                 if model.source_needs_old_density else None)
         acc = explicit_acceleration(model, fluid)
         u_star = predict(model, acc, dt, fluid)
     with phase(model, "neighbors"):
         model.update_neighbors()
     with phase(model, "free_surface"):
-        n_star, count = ops.density_and_count(model.geometry(), model.weight,
-                                              model.c_density.re)
+        n_star, count, div_u = predicted_density(model)
         surface = free_surface(model, n_star, count)
     if model.pressure_model == "implicit":
         with phase(model, "assembly"):
-            system, b = pressure_system(model, n_star, n_old, surface, dt)
+            system, b = pressure_system(model, n_star, n_old, surface, dt, div_u)
         result = solve_pressure(model, system, b)
         n_unknowns = system.rows.size
     else:
@@ -80,8 +81,8 @@ def step(model, dt: float) -> StepInfo:
     return StepInfo(dt, result, n_unknowns, int(surface.sum()), removed)
 
 
-def number_density(model):
-    return ops.number_density(model.geometry(), model.weight, model.c_density.re)
+def number_density(model, rows=None):
+    return ops.number_density(model.geometry(), model.weight, model.c_density.re, rows=rows)
 
 
 def explicit_acceleration(model, fluid):
@@ -112,6 +113,19 @@ def predict(model, acc, dt, fluid):
     return s.u.copy()
 
 
+def predicted_density(model):
+    """Number density and neighbour count at the predicted positions, and the divergence
+    of ``u*`` there for the PPE's particles when its source needs it (else ``None``), in
+    one pass over the pairs: ``(n*, count, div_u)``."""
+    g = model.geometry()
+    if model.pressure_model == "implicit" and SOURCES[model.source][1] == "div_u":
+        return ops.density_count_and_divergence(g, model.state.u, model.weight,
+                                                model.c_density.re, model.c_gradient,
+                                                with_divergence=model.state.kind != DUMMY)
+    n_star, count = ops.density_and_count(g, model.weight, model.c_density.re)
+    return n_star, count, None
+
+
 def free_surface(model, n_star, count=None):
     if count is None:
         count = ops.neighbor_count(model.geometry(), model.c_density.re)
@@ -119,7 +133,9 @@ def free_surface(model, n_star, count=None):
                                model.c_density.count, model.beta, model.beta_count)
 
 
-def pressure_system(model, n_star, n_old, surface, dt):
+def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
+    """The PPE system and its right-hand side; ``div_u``: the divergence of ``u*`` when
+    :func:`predicted_density` computed it (else computed here if the source needs it)."""
     s = model.state
     shift = model.rho * model.compressibility / dt**2
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
@@ -135,8 +151,8 @@ def pressure_system(model, n_star, n_old, surface, dt):
                                                    coef=model.amg_lap_coef).A
     func, needs = SOURCES[model.source]
     g = model.geometry()
-    div_u = (ops.divergence(g, s.u, model.weight, model.c_gradient, rows=system.rows)
-             if needs == "div_u" else None)
+    if needs == "div_u" and div_u is None:
+        div_u = ops.divergence(g, s.u, model.weight, model.c_gradient, rows=system.rows)
     dn_dt = (ops.density_rate(g, s.u, model.weight, model.c_density.re, rows=system.rows)
              if needs == "dn_dt" else None)
     src = func(SourceInputs(n_star, model.c_density.n0, n_old, div_u, model.rho, dt, dn_dt),

@@ -19,12 +19,29 @@ OUTSIDE = np.uint32(0xFFFFFFFF)
 
 
 @njit(cache=True, parallel=True)
+def count_rows(rows, indptr, indices, code, kval, row_nnz):
+    """Entries of each row of the matrix (the diagonal and the unknown neighbours within
+    the Laplacian's radius): the lengths :func:`fill_rows` then writes, counted without a
+    branch. Counting first lets the fill write the packed CSR arrays straight away: 40k
+    dam break, one process, interleaved, the same matrix: 7.9 ms for a fill into row
+    slots sized by the neighbour rows plus the copy that packed them, 5.6 ms for this
+    count (0.9 ms) and the fill (a slow window)."""
+    for r in prange(rows.size):
+        i = rows[r]
+        c = 1
+        for q in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
+            u = code[indices[q]]
+            # the fill's own test, ``not k < 0`` (a NaN counts as the fill stores it)
+            c += 1 if (u < DIRICHLET) & (not kval[q] < 0.0) else 0
+        row_nnz[r] = c
+
+
+@njit(cache=True, parallel=True)
 def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a_data,
               row_nnz, diagonal):
     """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
-    ``slot[r]`` on (room for all its neighbours plus the diagonal), in column order, and
-    its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``; :func:`compact`
-    then closes the gaps. ``code[j]`` is
+    ``slot[r]`` on (the CSR row pointers, from :func:`count_rows`), in column order, and
+    its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``. ``code[j]`` is
     the unknown index of particle ``j``, or :data:`DIRICHLET` / :data:`OUTSIDE`.
 
     Every index here is unsigned (``rows``, ``code``, the write position), so no load or
@@ -69,16 +86,3 @@ def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a
         a_data[diag_pos] = diag
         diagonal[r] = diag
         row_nnz[r] = pos - start
-
-
-@njit(cache=True, parallel=True)
-def compact(slot, src_indices, src_data, indptr, indices, data):
-    """Copy each row from its slot into the packed CSR arrays (``indptr`` from the row
-    lengths)."""
-    for r in prange(indptr.size - 1):
-        a = slot[r]
-        b = indptr[r]
-        for q in range(indptr[r + 1] - b):
-            indices[b + q] = src_indices[a + q]
-            data[b + q] = src_data[a + q]
-

@@ -62,29 +62,27 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     code[:] = _jit.OUTSIDE
     code[in_ppe] = _jit.DIRICHLET
     code[rows] = np.arange(m, dtype=np.uint32)
-    # one pass over the pairs into slots sized by the neighbour rows, then packed
-    slot = ws.get("slot", m + 1, np.int64)
-    slot[0] = 0
-    np.cumsum(neighbors.indptr[rows + 1] - neighbors.indptr[rows] + 1, out=slot[1:])
-    # 32-bit matrix indices unless the entries could overflow them
-    index = np.int32 if int(slot[-1]) < 2**31 else np.int64
-    s_indices = ws.get("slot_indices", int(slot[-1]), index)
-    s_data = ws.get("slot_data", int(slot[-1]), np.float64)
-    row_nnz = ws.get("row_nnz", m, np.int64)
-    diagonal = np.empty(m)
     if coef is None:
         coef = 2.0 * x.shape[1] / (c.lam * c.n0)
     rows32 = rows.astype(np.uint32)
     kval = neighbors.pair_scratch()
     pair_laplacian_kernel(rows32, x, neighbors.indptr, neighbors.indices, neighbors.period,
                           c.re, weight.code, int(kind_lap), kval)
+    # the rows' lengths first, then one pass over the pairs into the packed CSR arrays
+    row_nnz = ws.get("row_nnz", m, np.int64)
+    _jit.count_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, row_nnz)
+    start = ws.get("row_start", m + 1, np.int64)
+    start[0] = 0
+    np.cumsum(row_nnz, out=start[1:])
+    nnz = int(start[-1])
+    # 32-bit matrix indices unless the entries overflow them
+    index = np.int32 if nnz < 2**31 else np.int64
+    a_indices = ws.get("indices", nnz, index)
+    a_data = ws.get("data", nnz, np.float64)
+    diagonal = np.empty(m)
     _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, float(coef),
-                   float(shift), slot, s_indices, s_data, row_nnz, diagonal)
-    a_indptr = np.zeros(m + 1, dtype=index)
-    np.cumsum(row_nnz, out=a_indptr[1:])
-    a_indices = ws.get("indices", int(a_indptr[-1]), index)
-    a_data = ws.get("data", int(a_indptr[-1]), np.float64)
-    _jit.compact(slot, s_indices, s_data, a_indptr, a_indices, a_data)
+                   float(shift), start, a_indices, a_data, row_nnz, diagonal)
+    a_indptr = start.astype(index)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
     return PPESystem(A, rows, unknown, diagonal=diagonal)
