@@ -126,3 +126,36 @@ def test_drop_equals_a_build_without_the_dropped_particles(rng):
     assert nl.valid and nl.update(x[keep]) is False
     with pytest.raises(ValueError, match="ascending"):
         nl.drop(keep[::-1])
+
+
+def test_row_scratch_holds_every_row_after_builds_and_drops(rng):
+    """The pair kernels stage a row's distances in :meth:`NeighborList.row_scratch`, one
+    row per chunk of particles, with no bounds check: it must hold the longest row of the
+    current list (after a build, and after a drop, which only shortens rows), and a
+    geometry without a list gets one of its own. The staged kernels then equal the dense
+    sums."""
+    from mpsimplicit import operators as ops
+    from mpsimplicit.neighbors._jit import ROW_CHUNK
+    from mpsimplicit.weights import get_weight
+
+    x = rng.random((3000, 2))
+    x[:40] = 0.5 + 0.002 * rng.random((40, 2))          # a dense clump: long rows
+    nl = NeighborList(0.05, 0.02, np.zeros(2))
+    nl.build(x)
+    for step in range(2):
+        if step:
+            nl.drop(np.flatnonzero(rng.random(nl.indptr.size - 1) > 0.2))
+        scratch = nl.row_scratch()
+        assert scratch.shape[0] * ROW_CHUNK >= nl.indptr.size - 1
+        assert scratch.shape[1] >= np.diff(nl.indptr).max() > 60
+    xs = x[np.flatnonzero(rng.random(3000) > 0.5)]
+    nl.build(xs)
+    w = get_weight("koshizuka")
+    g = ops.Geometry.of(xs, nl)
+    bare = ops.Geometry(xs, nl.indptr.copy(), nl.indices.copy(), nl.period)
+    assert bare.row_scratch().shape[1] == np.diff(nl.indptr).max()
+    dist = np.linalg.norm(xs[None] - xs[:, None], axis=2)
+    near = (dist < 0.05) & (dist > 0)
+    dense = np.where(near, w(np.where(near, dist, 1.0), 0.05), 0.0).sum(1)
+    for geom in (g, bare):
+        assert np.allclose(ops.number_density(geom, w, 0.05), dense, rtol=1e-12)

@@ -87,6 +87,7 @@ class NeighborList:
         self.capacity = 0          # row capacity of the one-pass search, grown on overflow
         self._buf = None
         self.regrowths = 0
+        self.longest_row = 0       # the longest row of the last build (drop only shortens)
         # the list's arrays, reused build to build: a build overwrites the previous list
         self._workspace = Workspace()
 
@@ -200,6 +201,7 @@ class NeighborList:
         indices = self._workspace.get("indices", int(indptr[-1]), INDEX)
         _jit.compact_rows(buf, indptr, indices)
         self.indptr, self.indices = indptr, indices
+        self.longest_row = most
         self.x_ref = self._workspace.get("x_ref", x.size, x.dtype).reshape(x.shape)
         self.x_ref[...] = x
         self.builds += 1
@@ -218,6 +220,16 @@ class NeighborList:
         term and the PPE assembly their kernel values). The next call hands out the same
         memory."""
         return self._workspace.get("pair_scratch", self.n_pairs, np.float64)
+
+    def row_scratch(self) -> np.ndarray:
+        """One float64 row per chunk of :data:`._jit.ROW_CHUNK` particles, as long as the
+        longest row (contents undefined), kept with the list's arrays: the pair kernels
+        stage a row's squared distances in it (:func:`._jit.row_dist2`). The next call
+        hands out the same memory."""
+        n = self.indptr.size - 1
+        rows = max(1, -(-n // _jit.ROW_CHUNK))
+        width = max(1, self.longest_row)
+        return self._workspace.get("row_scratch", rows * width, np.float64).reshape(rows, width)
 
     @property
     def n_pairs(self) -> int:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..weights import LatticeConstants, WeightFunction
+from ..neighbors._jit import ROW_CHUNK
 from . import _jit
 
 
@@ -45,6 +46,16 @@ class Geometry:
             return self.neighbors.pair_scratch()
         return np.empty(self.indices.size)
 
+    def row_scratch(self) -> np.ndarray:
+        """A scratch row per chunk of particles, for kernels that stage a row's squared
+        distances (:func:`~mpsimplicit.neighbors._jit.row_dist2`): the neighbour list's
+        reused array when this geometry holds its current list, else a new one."""
+        if self.neighbors is not None and self.neighbors.indices is self.indices:
+            return self.neighbors.row_scratch()
+        n = self.indptr.size - 1
+        longest = int(np.diff(self.indptr).max()) if n else 0
+        return np.empty((max(1, -(-n // ROW_CHUNK)), max(1, longest)))
+
 
 def _rows(rows, n):
     """The rows a kernel computes, unsigned: Numba indexes with a signed integer through a
@@ -61,7 +72,7 @@ def number_density(g: Geometry, weight: WeightFunction, re: float, rows=None) ->
     """``n_i = sum_j w(r_ij, re)`` (N,)."""
     out = np.zeros(g.x.shape[0])
     _jit.number_density(_rows(rows, out.size), g.x, g.indptr, g.indices, g.period, re,
-                        weight.code, out)
+                        weight.code, out, g.row_scratch())
     return out
 
 
@@ -77,7 +88,7 @@ def density_and_count(g: Geometry, weight: WeightFunction, re: float, rows=None)
     n_out = np.zeros(g.x.shape[0])
     c_out = np.zeros(g.x.shape[0], dtype=np.int64)
     _jit.density_and_count(_rows(rows, n_out.size), g.x, g.indptr, g.indices, g.period, re,
-                           weight.code, n_out, c_out)
+                           weight.code, n_out, c_out, g.row_scratch())
     return n_out, c_out
 
 
@@ -97,7 +108,7 @@ def density_count_and_divergence(g: Geometry, u, weight: WeightFunction, re: flo
         raise ValueError(f"with_divergence has shape {want.shape}; expected ({n},)")
     _jit.density_count_divergence(_rows(None, n), g.x, np.asarray(u, float), g.indptr,
                                   g.indices, g.period, re, c.re, weight.code, d / c.n0, want,
-                                  n_out, c_out, div)
+                                  n_out, c_out, div, g.row_scratch())
     return n_out, c_out, div
 
 
@@ -128,7 +139,7 @@ def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows
     phi = np.asarray(phi, float)
     if variant == "koshizuka":
         _jit.gradient(rows, g.x, phi, g.indptr, g.indices, g.period, c.re, weight.code,
-                      d / c.n0, bool(minimum), out)
+                      d / c.n0, bool(minimum), out, g.row_scratch())
     elif variant == "corrected":
         _jit.gradient_corrected(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
                                 weight.code, d / c.n0, bool(minimum), MIN_MOMENT_DET, out)

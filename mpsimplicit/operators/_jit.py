@@ -3,25 +3,35 @@
 Each kernel computes values for the particles listed in ``rows`` only and writes to their
 own entries, so ``prange`` has no races. Neighbours beyond the operator radius ``re`` get
 weight zero. ``coef`` carries the lattice normalisation (``d/n0`` or ``2d/(lambda n0)``).
+
+The kernels that run every step over radii shorter than the list's (number density,
+count, divergence, gradient) take their rows in chunks of :data:`ROW_CHUNK`: each row's
+squared distances go first into the chunk's ``scratch`` row in a vectorised loop
+(:func:`~mpsimplicit.neighbors._jit.row_dist2`), then the sums walk them and branch only
+on the pairs within the radius. The same sums in the same order, so the same bits.
 """
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import disp, disp_vector, dist2
+from ..neighbors._jit import ROW_CHUNK, disp, disp_vector, dist2, row_dist2
 from ..weights._jit import R_GUARD, laplacian_kernel, weight, weight_derivative
 
 
 @njit(cache=True, parallel=True)
-def number_density(rows, x, indptr, indices, period, re, wkind, out):
+def number_density(rows, x, indptr, indices, period, re, wkind, out, scratch):
     re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        s = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            r2 = dist2(x, i, indices[q], period)
-            if r2 < re2:
-                s += weight(np.sqrt(r2), re, wkind)
-        out[i] = s
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            m = row_dist2(x, i, indptr[i], indptr[i + 1], indices, period, r2s)
+            s = 0.0
+            for k in range(m):
+                r2 = r2s[k]
+                if r2 < re2:
+                    s += weight(np.sqrt(r2), re, wkind)
+            out[i] = s
 
 
 @njit(cache=True, parallel=True)
@@ -37,64 +47,75 @@ def neighbor_count(rows, x, indptr, indices, period, re, out):
 
 
 @njit(cache=True, parallel=True)
-def density_and_count(rows, x, indptr, indices, period, re, wkind, n_out, c_out):
+def density_and_count(rows, x, indptr, indices, period, re, wkind, n_out, c_out, scratch):
     """Number density and neighbour count within ``re`` in one pass."""
     re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        s = 0.0
-        c = 0
-        for q in range(indptr[i], indptr[i + 1]):
-            r2 = dist2(x, i, indices[q], period)
-            if r2 < re2:
-                s += weight(np.sqrt(r2), re, wkind)
-                c += 1
-        n_out[i] = s
-        c_out[i] = c
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            m = row_dist2(x, i, indptr[i], indptr[i + 1], indices, period, r2s)
+            s = 0.0
+            c = 0
+            for k in range(m):
+                r2 = r2s[k]
+                if r2 < re2:
+                    s += weight(np.sqrt(r2), re, wkind)
+                    c += 1
+            n_out[i] = s
+            c_out[i] = c
 
 
 @njit(cache=True, parallel=True)
 def density_count_divergence(rows, x, u, indptr, indices, period, re_n, re_div, wkind, coef,
-                             with_div, n_out, c_out, div_out):
+                             with_div, n_out, c_out, div_out, scratch):
     """:func:`density_and_count` within ``re_n`` and, for the rows with ``with_div[i]``,
     :func:`divergence` of ``u`` within ``re_div``, in one pass over the pairs: each pair's
     displacement and distance once for both (the predicted state of a step needs both at
     the same positions). The same sums in the same order as the two kernels, so the same
     bits. 40k dam break, one process, interleaved, every row: 12.6 ms for the two kernels,
-    6.5 ms fused (a slow window)."""
+    6.5 ms fused (a slow window); with the distances staged (module docstring), 10.3 ->
+    7.5 ms in a slower one. The displacement of a pair within ``re_div`` is recomputed
+    (the same bits as its distance's); staging the displacements as well was slower."""
     d = x.shape[1]
     ren2 = re_n * re_n
     red2 = re_div * re_div
     rmin2 = (R_GUARD * re_div) ** 2
-    for r in prange(rows.size):
-        i = rows[r]
-        want = with_div[i]
-        s = 0.0
-        c = 0
-        dv = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            dx, dy, dz = disp_vector(x, i, j, period)
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= ren2 and (r2 >= red2 or not want):
-                continue
-            rr = np.sqrt(r2)
-            if r2 < ren2:
-                s += weight(rr, re_n, wkind)
-                c += 1
-            if want and r2 < red2:
-                dot = (u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy
-                if d == 3:
-                    dot += (u[j, 2] - u[i, 2]) * dz
-                dv += dot * weight(rr, re_div, wkind) / max(r2, rmin2)
-        n_out[i] = s
-        c_out[i] = c
-        if want:
-            div_out[i] = coef * dv
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            lo = np.uint64(indptr[i])
+            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+            want = with_div[i]
+            s = 0.0
+            c = 0
+            dv = 0.0
+            for k in range(m):
+                r2 = r2s[k]
+                if r2 >= ren2 and (r2 >= red2 or not want):
+                    continue
+                rr = np.sqrt(r2)
+                if r2 < ren2:
+                    s += weight(rr, re_n, wkind)
+                    c += 1
+                if want and r2 < red2:
+                    j = indices[lo + k]
+                    dx, dy, dz = disp_vector(x, i, j, period)
+                    dot = (u[j, 0] - u[i, 0]) * dx + (u[j, 1] - u[i, 1]) * dy
+                    if d == 3:
+                        dot += (u[j, 2] - u[i, 2]) * dz
+                    dv += dot * weight(rr, re_div, wkind) / max(r2, rmin2)
+            n_out[i] = s
+            c_out[i] = c
+            if want:
+                div_out[i] = coef * dv
 
 
 @njit(cache=True, parallel=True)
-def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, out):
+def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, out, scratch):
     """``(d/n0) sum_j (phi_j - phi_hat_i) r_ij w_ij / r^2``; ``phi_hat_i = phi_i`` or, with
     ``use_min``, ``min(phi_i, min_j phi_j)`` over neighbours within ``re``.
 
@@ -104,48 +125,53 @@ def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, ou
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
-    for r in prange(rows.size):
-        i = rows[r]
-        phi_i = phi[i]
-        ref = phi_i
-        # the sums accumulate in scalars, written once per row (same additions in the same
-        # order as into ``out``): 40k dam break, one process, interleaved, the same bits,
-        # with ``rows`` unsigned: 4.4-5.3 -> 4.0-4.1 ms
-        g0 = 0.0
-        g1 = 0.0
-        g2 = 0.0
-        e0 = 0.0
-        e1 = 0.0
-        e2 = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            dx, dy, dz = disp_vector(x, i, j, period)
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 >= re2:
-                continue
-            if phi[j] < ref:
-                ref = phi[j]
-            f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-            dphi = phi[j] - phi_i
-            e = f * dx
-            g0 += dphi * e
-            e0 += e
-            e = f * dy
-            g1 += dphi * e
-            e1 += e
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            lo = np.uint64(indptr[i])
+            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+            phi_i = phi[i]
+            ref = phi_i
+            # the sums accumulate in scalars, written once per row (same additions in the
+            # same order as into ``out``): 40k dam break, one process, interleaved, the
+            # same bits, with ``rows`` unsigned: 4.4-5.3 -> 4.0-4.1 ms
+            g0 = 0.0
+            g1 = 0.0
+            g2 = 0.0
+            e0 = 0.0
+            e1 = 0.0
+            e2 = 0.0
+            for k in range(m):
+                r2 = r2s[k]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + k]
+                dx, dy, dz = disp_vector(x, i, j, period)
+                if phi[j] < ref:
+                    ref = phi[j]
+                f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+                dphi = phi[j] - phi_i
+                e = f * dx
+                g0 += dphi * e
+                e0 += e
+                e = f * dy
+                g1 += dphi * e
+                e1 += e
+                if d == 3:
+                    e = f * dz
+                    g2 += dphi * e
+                    e2 += e
+            if use_min:
+                shift = phi_i - ref
+                g0 += shift * e0
+                g1 += shift * e1
+                g2 += shift * e2
+            out[i, 0] = g0 * coef
+            out[i, 1] = g1 * coef
             if d == 3:
-                e = f * dz
-                g2 += dphi * e
-                e2 += e
-        if use_min:
-            shift = phi_i - ref
-            g0 += shift * e0
-            g1 += shift * e1
-            g2 += shift * e2
-        out[i, 0] = g0 * coef
-        out[i, 1] = g1 * coef
-        if d == 3:
-            out[i, 2] = g2 * coef
+                out[i, 2] = g2 * coef
 
 
 @njit(cache=True, parallel=True)

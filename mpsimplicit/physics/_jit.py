@@ -2,41 +2,50 @@
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import disp, dist2
+from ..neighbors._jit import ROW_CHUNK, disp, dist2, row_dist2
 from ..weights._jit import weight
 
 
 @njit(cache=True, parallel=True)
-def collide(rows, x, u, kind, indptr, indices, period, dist, restitution, dt, u_out, x_out):
+def collide(rows, x, u, kind, indptr, indices, period, dist, restitution, dt, u_out, x_out,
+            scratch):
     """Pairwise collision of approaching particles closer than ``dist``.
 
     Fluid-fluid (equal masses): ``du_i = (1+e)/2 (u_ij . n) n``; fluid-wall/dummy (wall
     immovable): ``du_i = (1+e) (u_ij . n) n``, with ``u_ij = u_j - u_i`` and ``n`` the unit
     vector from i to j, applied only when ``u_ij . n < 0``. Positions move by ``dt du_i``.
+    The rows go in chunks, each row's squared distances staged first in the chunk's
+    ``scratch`` row (:func:`~mpsimplicit.neighbors._jit.row_dist2`): of the 60 or so
+    stored pairs one or two are this close.
     """
     d = x.shape[1]
     dist2max = dist * dist
-    for r in prange(rows.size):
-        i = rows[r]
-        for k in range(d):
-            u_out[i, k] = u[i, k]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= dist2max or r2 == 0.0:
-                continue
-            rr = np.sqrt(r2)
-            vn = 0.0
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            lo = np.uint64(indptr[i])
+            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
             for k in range(d):
-                vn += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
-            vn /= rr
-            if vn >= 0.0:
-                continue
-            f = (1.0 + restitution) * (0.5 if kind[j] == 0 else 1.0) * vn / rr
+                u_out[i, k] = u[i, k]
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= dist2max or r2 == 0.0:
+                    continue
+                j = indices[lo + q]
+                rr = np.sqrt(r2)
+                vn = 0.0
+                for k in range(d):
+                    vn += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
+                vn /= rr
+                if vn >= 0.0:
+                    continue
+                f = (1.0 + restitution) * (0.5 if kind[j] == 0 else 1.0) * vn / rr
+                for k in range(d):
+                    u_out[i, k] += f * disp(x, i, j, k, period)
             for k in range(d):
-                u_out[i, k] += f * disp(x, i, j, k, period)
-        for k in range(d):
-            x_out[i, k] = x[i, k] + dt * (u_out[i, k] - u[i, k])
+                x_out[i, k] = x[i, k] + dt * (u_out[i, k] - u[i, k])
 
 
 @njit(cache=True)

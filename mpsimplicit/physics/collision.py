@@ -14,6 +14,7 @@ def apply(state, rows, neighbors, distance: float, restitution: float, dt: float
     u_new = np.empty_like(state.u)      # only the rows are written and read back
     x_new = np.empty_like(state.x)
     _jit.collide(rows, state.x, state.u, state.kind, neighbors.indptr, neighbors.indices,
-                 neighbors.period, distance, restitution, dt, u_new, x_new)
+                 neighbors.period, distance, restitution, dt, u_new, x_new,
+                 neighbors.row_scratch())
     _jit.copy_rows(rows, u_new, state.u)
     _jit.copy_rows(rows, x_new, state.x)
