@@ -142,7 +142,8 @@ def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows
                       d / c.n0, bool(minimum), out, g.row_scratch())
     elif variant == "corrected":
         _jit.gradient_corrected(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
-                                weight.code, d / c.n0, bool(minimum), MIN_MOMENT_DET, out)
+                                weight.code, d / c.n0, bool(minimum), MIN_MOMENT_DET, out,
+                                g.row_scratch())
     elif variant == "symmetric":
         _jit.gradient_symmetric(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
                                 weight.code, d / c.n0, out)
@@ -156,7 +157,8 @@ def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, row
     n, d = g.x.shape
     out = np.zeros(n)
     _jit.strain_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
-                     g.period, c.re, weight.code, d / c.n0, MIN_MOMENT_DET, out)
+                     g.period, c.re, weight.code, d / c.n0, MIN_MOMENT_DET, out,
+                     g.row_scratch())
     return out
 
 

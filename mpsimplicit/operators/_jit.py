@@ -283,12 +283,14 @@ def _invert_small(a, inv, d):
 
 @njit(cache=True, parallel=True)
 def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min,
-                       min_det, out):
+                       min_det, out, scratch):
     """Corrected gradient (seed Eq. 6.15, after Bonet & Lok 1999):
     ``(d/n0) sum_j (phi_j - phi_hat_i) L_i r_ij w_ij / r^2`` with
     ``L_i = [(d/n0) sum_j w_ij r_ij (x) r_ij / r^2]^-1``, exact for linear fields when
     ``phi_hat_i = phi_i``. Where ``det`` of the bracket falls below ``min_det`` (1 on the
-    ideal lattice; a truncated neighbourhood at the free surface) ``L_i = I``."""
+    ideal lattice; a truncated neighbourhood at the free surface) ``L_i = I``. The
+    distances are staged per row (module docstring), and both passes (the minimum, the
+    sums) read them."""
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
@@ -298,49 +300,55 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
     INV = np.zeros((rows.size, d, d))
     G = np.zeros((rows.size, d))
     E = np.zeros((rows.size, d))
-    for r in prange(rows.size):
-        i = rows[r]
-        a = A[r]
-        inv = INV[r]
-        g = G[r]
-        e = E[r]
-        ref = phi[i]
-        if use_min:
-            for q in range(indptr[i], indptr[i + 1]):
-                j = indices[q]
-                if phi[j] < ref and dist2(x, i, j, period) < re2:
-                    ref = phi[j]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            lo = np.uint64(indptr[i])
+            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+            a = A[r]
+            inv = INV[r]
+            g = G[r]
+            e = E[r]
+            ref = phi[i]
+            if use_min:
+                for q in range(m):
+                    j = indices[lo + q]
+                    if phi[j] < ref and r2s[q] < re2:
+                        ref = phi[j]
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + q]
+                f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+                for k in range(d):
+                    e[k] = disp(x, i, j, k, period)
+                for k in range(d):
+                    g[k] += (phi[j] - ref) * f * e[k]
+                    for l in range(d):
+                        a[k, l] += f * e[k] * e[l]
             for k in range(d):
-                e[k] = disp(x, i, j, k, period)
-            for k in range(d):
-                g[k] += (phi[j] - ref) * f * e[k]
                 for l in range(d):
-                    a[k, l] += f * e[k] * e[l]
-        for k in range(d):
-            for l in range(d):
-                a[k, l] *= coef
-        det = _invert_small(a, inv, d)
-        if det < min_det:
-            for k in range(d):
-                out[i, k] = coef * g[k]
-        else:
-            for k in range(d):
-                s = 0.0
-                for l in range(d):
-                    s += inv[k, l] * g[l]
-                out[i, k] = coef * s
+                    a[k, l] *= coef
+            det = _invert_small(a, inv, d)
+            if det < min_det:
+                for k in range(d):
+                    out[i, k] = coef * g[k]
+            else:
+                for k in range(d):
+                    s = 0.0
+                    for l in range(d):
+                        s += inv[k, l] * g[l]
+                    out[i, k] = coef * s
 
 
 @njit(cache=True, parallel=True)
-def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out):
+def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out, scratch):
     """``|S| = sqrt(2 S:S)``, ``S = (grad u + grad u^T)/2`` from the corrected gradient of
-    each velocity component (``L_i = I`` where ``det < min_det``), for the SPS model."""
+    each velocity component (``L_i = I`` where ``det < min_det``), for the SPS model. The
+    distances are staged per row (module docstring)."""
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
@@ -348,44 +356,49 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
     INV = np.zeros((rows.size, d, d))
     G = np.zeros((rows.size, d, d))
     E = np.zeros((rows.size, d))
-    for r in prange(rows.size):
-        i = rows[r]
-        a = A[r]
-        inv = INV[r]
-        g = G[r]                   # g[c, k] = sum (u_jc - u_ic) f e_k
-        e = E[r]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-            for k in range(d):
-                e[k] = disp(x, i, j, k, period)
+    n = rows.size
+    for ch in prange(-(-n // ROW_CHUNK)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
+            i = rows[r]
+            lo = np.uint64(indptr[i])
+            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+            a = A[r]
+            inv = INV[r]
+            g = G[r]                   # g[c, k] = sum (u_jc - u_ic) f e_k
+            e = E[r]
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + q]
+                f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+                for k in range(d):
+                    e[k] = disp(x, i, j, k, period)
+                for k in range(d):
+                    for l in range(d):
+                        a[k, l] += f * e[k] * e[l]
+                    for c in range(d):
+                        g[c, k] += (u[j, c] - u[i, c]) * f * e[k]
             for k in range(d):
                 for l in range(d):
-                    a[k, l] += f * e[k] * e[l]
-                for c in range(d):
-                    g[c, k] += (u[j, c] - u[i, c]) * f * e[k]
-        for k in range(d):
-            for l in range(d):
-                a[k, l] *= coef
-        det = _invert_small(a, inv, d)
-        if det < min_det:
-            for k in range(d):
-                for l in range(d):
-                    inv[k, l] = 1.0 if k == l else 0.0
-        s2 = 0.0
-        for c in range(d):
-            for k in range(d):
-                gck = 0.0
-                gkc = 0.0
-                for l in range(d):
-                    gck += inv[k, l] * g[c, l]
-                    gkc += inv[c, l] * g[k, l]
-                sck = 0.5 * coef * (gck + gkc)
-                s2 += sck * sck
-        out[i] = np.sqrt(2.0 * s2)
+                    a[k, l] *= coef
+            det = _invert_small(a, inv, d)
+            if det < min_det:
+                for k in range(d):
+                    for l in range(d):
+                        inv[k, l] = 1.0 if k == l else 0.0
+            s2 = 0.0
+            for c in range(d):
+                for k in range(d):
+                    gck = 0.0
+                    gkc = 0.0
+                    for l in range(d):
+                        gck += inv[k, l] * g[c, l]
+                        gkc += inv[c, l] * g[k, l]
+                    sck = 0.5 * coef * (gck + gkc)
+                    s2 += sck * sck
+            out[i] = np.sqrt(2.0 * s2)
 
 
 @njit(cache=True, parallel=True)
