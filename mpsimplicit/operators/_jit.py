@@ -5,10 +5,11 @@ own entries, so ``prange`` has no races. Neighbours beyond the operator radius `
 weight zero. ``coef`` carries the lattice normalisation (``d/n0`` or ``2d/(lambda n0)``).
 
 The kernels that run every step over radii shorter than the list's (number density,
-count, divergence, gradient) take their rows in chunks of :data:`ROW_CHUNK`: each row's
-squared distances go first into the chunk's ``scratch`` row in a vectorised loop
-(:func:`~mpsimplicit.neighbors._jit.row_dist2`), then the sums walk them and branch only
-on the pairs within the radius. The same sums in the same order, so the same bits.
+count, divergence, the Koshizuka and corrected gradients, the strain rate) take their rows
+in chunks of :data:`ROW_CHUNK`: each row's squared distances go first into the chunk's
+``scratch`` row in a vectorised loop (:func:`~mpsimplicit.neighbors._jit.row_dist2`),
+then the sums walk them and branch only on the pairs within the radius. The same sums in
+the same order, so the same bits.
 """
 import numpy as np
 from numba import njit, prange
