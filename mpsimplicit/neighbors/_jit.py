@@ -81,6 +81,30 @@ def row_dist2(x, i, lo, hi, indices, period, out):
     return m
 
 
+@njit(cache=True, inline="always")
+def n_chunks(n):
+    """Number of :data:`ROW_CHUNK`-row chunks of ``n`` rows (the ``prange`` of a staged
+    kernel, one scratch row each)."""
+    return -(-n // ROW_CHUNK)
+
+
+@njit(cache=True, inline="always")
+def chunk_end(ch, n):
+    """One past the last row of chunk ``ch`` of ``n`` rows (it starts at
+    ``ch * ROW_CHUNK``)."""
+    return min(n, (ch + 1) * ROW_CHUNK)
+
+
+@njit(cache=True, inline="always")
+def staged_row(rows, r, x, indptr, indices, period, r2s):
+    """Row ``rows[r]``'s squared distances into ``r2s`` (:func:`row_dist2`): returns
+    ``(i, lo, m)``, the particle, its first stored pair (unsigned) and its pair count, so
+    that pair ``k`` of the row is ``indices[lo + k]`` at squared distance ``r2s[k]``."""
+    i = rows[r]
+    lo = np.uint64(indptr[i])
+    return i, lo, row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+
+
 @njit(cache=True)
 def bin_particles(x, lo, cell, ncell, period):
     """Counting sort of particles by cell. Returns ``(cell_of, start, order)``."""

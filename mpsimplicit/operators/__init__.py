@@ -146,7 +146,7 @@ def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows
                                 g.row_scratch())
     elif variant == "symmetric":
         _jit.gradient_symmetric(rows, g.x, phi, g.indptr, g.indices, g.period, c.re,
-                                weight.code, d / c.n0, out)
+                                weight.code, d / c.n0, out, g.row_scratch())
     else:
         raise ValueError(f"unknown gradient {variant!r}; choose one of {sorted(GRADIENTS)}")
     return out
@@ -179,7 +179,7 @@ def neighbor_average(g: Geometry, f, weight: WeightFunction, re: float, use=None
     out = f.copy()
     use = np.ones(n, dtype=bool) if use is None else np.asarray(use, dtype=bool)
     _jit.neighbor_average(_rows(rows, n), g.x, f, use, g.indptr, g.indices, g.period, re,
-                          weight.code, out)
+                          weight.code, out, g.row_scratch())
     return out
 
 
@@ -188,7 +188,7 @@ def density_rate(g: Geometry, u, weight: WeightFunction, re: float, rows=None):
     n = g.x.shape[0]
     out = np.zeros(n)
     _jit.density_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
-                      g.period, re, weight.code, out)
+                      g.period, re, weight.code, out, g.row_scratch())
     return out
 
 

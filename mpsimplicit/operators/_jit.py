@@ -5,7 +5,8 @@ own entries, so ``prange`` has no races. Neighbours beyond the operator radius `
 weight zero. ``coef`` carries the lattice normalisation (``d/n0`` or ``2d/(lambda n0)``).
 
 The kernels that run every step over radii shorter than the list's (number density,
-count, divergence, the Koshizuka and corrected gradients, the strain rate) take their rows
+count, divergence, every gradient, the strain rate, the density rate, the neighbour
+average) take their rows
 in chunks of :data:`ROW_CHUNK`: each row's squared distances go first into the chunk's
 ``scratch`` row in a vectorised loop (:func:`~mpsimplicit.neighbors._jit.row_dist2`),
 then the sums walk them and branch only on the pairs within the radius. The same sums in
@@ -14,19 +15,18 @@ the same order, so the same bits.
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import ROW_CHUNK, disp, disp_vector, dist2, row_dist2
+from ..neighbors._jit import (ROW_CHUNK, chunk_end, disp, disp_vector, dist2, n_chunks,
+                              staged_row)
 from ..weights._jit import R_GUARD, laplacian_kernel, weight, weight_derivative
 
 
 @njit(cache=True, parallel=True)
 def number_density(rows, x, indptr, indices, period, re, wkind, out, scratch):
     re2 = re * re
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            m = row_dist2(x, i, indptr[i], indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             s = 0.0
             for k in range(m):
                 r2 = r2s[k]
@@ -51,12 +51,10 @@ def neighbor_count(rows, x, indptr, indices, period, re, out):
 def density_and_count(rows, x, indptr, indices, period, re, wkind, n_out, c_out, scratch):
     """Number density and neighbour count within ``re`` in one pass."""
     re2 = re * re
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            m = row_dist2(x, i, indptr[i], indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             s = 0.0
             c = 0
             for k in range(m):
@@ -83,13 +81,10 @@ def density_count_divergence(rows, x, u, indptr, indices, period, re_n, re_div, 
     ren2 = re_n * re_n
     red2 = re_div * re_div
     rmin2 = (R_GUARD * re_div) ** 2
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            lo = np.uint64(indptr[i])
-            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             want = with_div[i]
             s = 0.0
             c = 0
@@ -126,13 +121,10 @@ def gradient(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min, ou
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            lo = np.uint64(indptr[i])
-            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             phi_i = phi[i]
             ref = phi_i
             # the sums accumulate in scalars, written once per row (same additions in the
@@ -225,7 +217,7 @@ def laplacian(rows, x, f, mu, variable, indptr, indices, period, re, wkind, lkin
 
 
 @njit(cache=True, parallel=True)
-def gradient_symmetric(rows, x, phi, indptr, indices, period, re, wkind, coef, out):
+def gradient_symmetric(rows, x, phi, indptr, indices, period, re, wkind, coef, out, scratch):
     """``(d/n0) sum_j (phi_i + phi_j) r_ij w_ij / r^2``: the pair terms are antisymmetric
     (pressure forces conserve momentum, the aim of Khayyer & Gotoh 2008), the gradient of a
     linear field is exact on the ideal lattice, and for ``phi >= 0`` the ``phi_i`` part is
@@ -233,20 +225,22 @@ def gradient_symmetric(rows, x, phi, indptr, indices, period, re, wkind, coef, o
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
-    for r in prange(rows.size):
-        i = rows[r]
-        for k in range(d):
-            out[i, k] = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            f = (phi[i] + phi[j]) * weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+    for ch in prange(n_chunks(rows.size)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             for k in range(d):
-                out[i, k] += f * disp(x, i, j, k, period)
-        for k in range(d):
-            out[i, k] *= coef
+                out[i, k] = 0.0
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + q]
+                f = (phi[i] + phi[j]) * weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
+                for k in range(d):
+                    out[i, k] += f * disp(x, i, j, k, period)
+            for k in range(d):
+                out[i, k] *= coef
 
 
 @njit(cache=True, inline="always")
@@ -301,13 +295,10 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
     INV = np.zeros((rows.size, d, d))
     G = np.zeros((rows.size, d))
     E = np.zeros((rows.size, d))
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            lo = np.uint64(indptr[i])
-            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             a = A[r]
             inv = INV[r]
             g = G[r]
@@ -357,13 +348,10 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
     INV = np.zeros((rows.size, d, d))
     G = np.zeros((rows.size, d, d))
     E = np.zeros((rows.size, d))
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            lo = np.uint64(indptr[i])
-            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             a = A[r]
             inv = INV[r]
             g = G[r]                   # g[c, k] = sum (u_jc - u_ic) f e_k
@@ -403,45 +391,49 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
 
 
 @njit(cache=True, parallel=True)
-def density_rate(rows, x, u, indptr, indices, period, re, wkind, out):
+def density_rate(rows, x, u, indptr, indices, period, re, wkind, out, scratch):
     """``Dn_i/Dt = sum_j w'(r_ij) (r_ij . u_ij) / r_ij`` (``u_ij = u_j - u_i``), the time
     derivative of the number density (Khayyer & Gotoh 2009)."""
     d = x.shape[1]
     re2 = re * re
     rmin = R_GUARD * re
-    for r in prange(rows.size):
-        i = rows[r]
-        s = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            rr = np.sqrt(r2)
-            dot = 0.0
-            for k in range(d):
-                dot += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
-            s += weight_derivative(rr, re, wkind) * dot / max(rr, rmin)
-        out[i] = s
+    for ch in prange(n_chunks(rows.size)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
+            s = 0.0
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + q]
+                rr = np.sqrt(r2)
+                dot = 0.0
+                for k in range(d):
+                    dot += (u[j, k] - u[i, k]) * disp(x, i, j, k, period)
+                s += weight_derivative(rr, re, wkind) * dot / max(rr, rmin)
+            out[i] = s
 
 
 @njit(cache=True, parallel=True)
-def neighbor_average(rows, x, f, use, indptr, indices, period, re, wkind, out):
+def neighbor_average(rows, x, f, use, indptr, indices, period, re, wkind, out, scratch):
     """``sum_j f_j w_ij / sum_j w_ij`` over neighbours ``j != i`` with ``use[j]`` (``f_i``
     where there are none): the smoothing of Koshizuka & Oka (1996), seed Sec. 7.2.3."""
     re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        s = 0.0
-        sw = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j]:
-                continue
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2:
-                continue
-            w = weight(np.sqrt(r2), re, wkind)
-            s += w * f[j]
-            sw += w
-        out[i] = s / sw if sw > 0.0 else f[i]
+    for ch in prange(n_chunks(rows.size)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
+            s = 0.0
+            sw = 0.0
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2:
+                    continue
+                j = indices[lo + q]
+                if not use[j]:
+                    continue
+                w = weight(np.sqrt(r2), re, wkind)
+                s += w * f[j]
+                sw += w
+            out[i] = s / sw if sw > 0.0 else f[i]

@@ -2,7 +2,7 @@
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import ROW_CHUNK, disp, dist2, row_dist2
+from ..neighbors._jit import ROW_CHUNK, chunk_end, disp, n_chunks, staged_row
 from ..weights._jit import weight
 
 
@@ -20,13 +20,10 @@ def collide(rows, x, u, kind, indptr, indices, period, dist, restitution, dt, u_
     """
     d = x.shape[1]
     dist2max = dist * dist
-    n = rows.size
-    for ch in prange(-(-n // ROW_CHUNK)):
+    for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
-        for r in range(ch * ROW_CHUNK, min(n, (ch + 1) * ROW_CHUNK)):
-            i = rows[r]
-            lo = np.uint64(indptr[i])
-            m = row_dist2(x, i, lo, indptr[i + 1], indices, period, r2s)
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
             for k in range(d):
                 u_out[i, k] = u[i, k]
             for q in range(m):
@@ -230,30 +227,33 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
 
 @njit(cache=True, parallel=True)
 def shift_displacement(rows, x, indptr, indices, period, re, wkind, coef, fixed, max_shift,
-                       out):
+                       out, scratch):
     """Particle shifting ``dr_i = -coef sum_j r_ij w_ij / r_ij^2`` (``coef = A l0^2 d/n0``:
     ``-A l0^2`` times the concentration gradient), capped at ``max_shift``; rows with
     ``fixed[r]`` (the free-surface region) are not shifted."""
     d = x.shape[1]
     re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        for k in range(d):
-            out[i, k] = 0.0
-        if fixed[r]:
-            continue
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j, period)
-            if r2 >= re2 or r2 == 0.0:
+    for ch in prange(n_chunks(rows.size)):
+        r2s = scratch[ch]
+        for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
+            i = rows[r]
+            for k in range(d):
+                out[i, k] = 0.0
+            if fixed[r]:
                 continue
-            f = weight(np.sqrt(r2), re, wkind) / r2
+            i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
+            for q in range(m):
+                r2 = r2s[q]
+                if r2 >= re2 or r2 == 0.0:
+                    continue
+                j = indices[lo + q]
+                f = weight(np.sqrt(r2), re, wkind) / r2
+                for k in range(d):
+                    out[i, k] -= coef * f * disp(x, i, j, k, period)
+            s2 = 0.0
             for k in range(d):
-                out[i, k] -= coef * f * disp(x, i, j, k, period)
-        s2 = 0.0
-        for k in range(d):
-            s2 += out[i, k] * out[i, k]
-        if s2 > max_shift * max_shift:
-            f = max_shift / np.sqrt(s2)
-            for k in range(d):
-                out[i, k] *= f
+                s2 += out[i, k] * out[i, k]
+            if s2 > max_shift * max_shift:
+                f = max_shift / np.sqrt(s2)
+                for k in range(d):
+                    out[i, k] *= f

@@ -25,5 +25,6 @@ def displacement(geom, weight, c, rows, n, coefficient, surface_ratio, l0, out):
     d = geom.x.shape[1]
     fixed = n[rows] < surface_ratio * c.n0
     _jit.shift_displacement(rows, geom.x, geom.indptr, geom.indices, geom.period, c.re,
-                            weight.code, coefficient * l0**2 * d / c.n0, fixed, 0.1 * l0, out)
+                            weight.code, coefficient * l0**2 * d / c.n0, fixed, 0.1 * l0, out,
+                            geom.row_scratch())
     return out
