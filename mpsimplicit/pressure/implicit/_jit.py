@@ -37,11 +37,11 @@ def count_rows(rows, indptr, indices, code, kval, row_nnz):
 
 
 @njit(cache=True, parallel=True)
-def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a_data,
-              row_nnz, diagonal):
+def fill_rows(rows, indptr, indices, code, kval, coef, shift, row_start, a_indices, a_data,
+              diagonal):
     """One pass over the neighbour pairs: row ``r`` (particle ``rows[r]``) is written from
-    ``slot[r]`` on (the CSR row pointers, from :func:`count_rows`), in column order, and
-    its length goes to ``row_nnz[r]`` and its diagonal to ``diagonal[r]``. ``code[j]`` is
+    ``row_start[r]`` on (the CSR row pointers, from :func:`count_rows`'s lengths), in
+    column order, and its diagonal goes to ``diagonal[r]``. ``code[j]`` is
     the unknown index of particle ``j``, or :data:`DIRICHLET` / :data:`OUTSIDE`.
 
     Every index here is unsigned (``rows``, ``code``, the write position), so no load or
@@ -54,9 +54,8 @@ def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a
     one = np.uint64(1)
     for r in prange(rows.size):
         i = rows[r]
-        start = np.uint64(slot[r])
-        pos = start
-        diag_pos = start
+        pos = np.uint64(row_start[r])
+        diag_pos = pos
         placed = False
         diag = shift
         lo = indptr[i]
@@ -85,4 +84,3 @@ def fill_rows(rows, indptr, indices, code, kval, coef, shift, slot, a_indices, a
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
         diagonal[r] = diag
-        row_nnz[r] = pos - start

@@ -81,7 +81,7 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     a_data = ws.get("data", nnz, np.float64)
     diagonal = np.empty(m)
     _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, float(coef),
-                   float(shift), start, a_indices, a_data, row_nnz, diagonal)
+                   float(shift), start, a_indices, a_data, diagonal)
     a_indptr = start.astype(index)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
