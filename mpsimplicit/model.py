@@ -155,13 +155,14 @@ class Model:
         nl = self.neighbors
         if not nl.needs_rebuild(self.state.x):
             return False
+        binning = None
         if reorder:
-            order = nl.cell_order(self.state.x)
+            order, binning = nl.cell_order(self.state.x, binned=True)
             self.state = self.state.take(order)
             if self.nu_t is not None:
                 self.nu_t = self.nu_t[order]
             self._fluid_rows = None
-        nl.build(self.state.x)
+        nl.build(self.state.x, binning=binning)
         return True
 
     def geometry(self) -> ops.Geometry:

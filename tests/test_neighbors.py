@@ -159,3 +159,26 @@ def test_row_scratch_holds_every_row_after_builds_and_drops(rng):
     dense = np.where(near, w(np.where(near, dist, 1.0), 0.05), 0.0).sum(1)
     for geom in (g, bare):
         assert np.allclose(ops.number_density(geom, w, 0.05), dense, rtol=1e-12)
+
+
+@pytest.mark.parametrize("periodic", [False, True])
+def test_build_from_the_reorders_binning_equals_a_fresh_build(rng, periodic):
+    """The binning that ``cell_order(binned=True)`` hands on, for the particles stored in
+    its order, gives the list a fresh build gives them: the same rows, entry for entry
+    (2D and 3D, with a periodic axis)."""
+    for dim in (2, 3):
+        x = rng.uniform(0, 1, size=(900 if dim == 2 else 2500, dim))
+        period = np.zeros(dim)
+        if periodic:
+            period[0] = 1.0
+        a = NeighborList(0.1, 0.02, period)
+        order, binning = a.cell_order(x, binned=True)
+        xs = np.take(x, order, axis=0)
+        a.build(xs, binning=binning)
+        b = NeighborList(0.1, 0.02, period)
+        b.build(xs)
+        assert np.array_equal(a.indptr, b.indptr)
+        assert np.array_equal(a.indices, b.indices)
+        assert a.n_pairs > 10 * x.shape[0]
+        with pytest.raises(ValueError, match="binning"):
+            a.build(xs[:-1], binning=binning)

@@ -116,7 +116,7 @@ class NeighborList:
         indices = np.empty(indptr[-1], dtype=INDEX)
         _jit.drop_rows_fill(self.indptr, self.indices, keep, new_index, indptr, indices)
         self.indptr, self.indices = indptr, indices
-        self.x_ref = self.x_ref[keep]
+        self.x_ref = np.take(self.x_ref, keep, axis=0)
 
     def needs_rebuild(self, x: np.ndarray) -> bool:
         """True if some particle moved more than ``skin / 2`` since the build (or the
@@ -133,11 +133,19 @@ class NeighborList:
         self.build(x)
         return True
 
-    def cell_order(self, x: np.ndarray) -> np.ndarray:
+    def cell_order(self, x: np.ndarray, binned: bool = False):
         """Permutation that sorts particles by cell. Storing particles in this order makes
-        the search read positions sequentially and its rows come out sorted."""
-        _, _, order = _jit.bin_particles(x, *self._grid(x))
-        return order
+        the search read positions sequentially and its rows come out sorted.
+
+        With ``binned``, returns ``(order, binning)``: ``binning`` is the binning of the
+        particles once stored in that order (``x[order]``), which :meth:`build` then takes
+        instead of binning them again. It is what a new binning would give: the grid
+        depends only on the set of positions, and the counting sort is stable."""
+        lo, cell, ncell, period = self._grid(x)
+        cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, period)
+        if not binned:
+            return order
+        return order, (lo, cell, ncell, np.take(cell_of, order), start)
 
     def _grid(self, x):
         n, d = x.shape
@@ -167,14 +175,22 @@ class NeighborList:
                 f"help)")
         return lo, cell, ncell, self.period
 
-    def build(self, x: np.ndarray):
-        """Build the list for positions ``x`` (N, d)."""
+    def build(self, x: np.ndarray, binning=None):
+        """Build the list for positions ``x`` (N, d). ``binning``: the one
+        :meth:`cell_order` returned with the order ``x`` is stored in (saves binning the
+        particles a second time)."""
         n = x.shape[0]
         if n > np.iinfo(INDEX).max:
             raise ValueError(f"{n} particles exceed the neighbour list's index range "
                              f"({np.iinfo(INDEX).max})")
-        lo, cell, ncell, _ = self._grid(x)
-        cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
+        if binning is None:
+            lo, cell, ncell, _ = self._grid(x)
+            cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
+        else:
+            lo, cell, ncell, cell_of, start = binning
+            if cell_of.size != n:
+                raise ValueError(f"the binning is of {cell_of.size} particles, not {n}")
+            order = np.arange(n, dtype=INDEX)      # stored in cell order already
         counts = np.empty(n, dtype=np.int64)
         c2 = self.cutoff**2
         if self.capacity == 0:
