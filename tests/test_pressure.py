@@ -390,6 +390,41 @@ def test_truncated_ppe_is_the_same_laplacian_on_the_short_pairs():
     assert np.linalg.eigvalsh(H.toarray()).min() > 0
 
 
+def test_assembly_counts_the_truncated_rows_as_the_truncation_does():
+    """The assembly's count of each row's entries under the AMG truncation
+    (``amg_floor``, ``PPESystem.kept_nnz``) equals the truncation's own count of the
+    filled matrix, on a moved cloud with a surface and at a floor between two lattice
+    distances; the truncated matrix made from it equals the one made without it."""
+    from mpsimplicit.pressure.implicit import truncated
+    from mpsimplicit.pressure.implicit import _pcg
+    from mpsimplicit.weights import laplacian_kernel
+
+    model, _, _ = tank_system(l0=0.01)
+    s = model.state
+    rng = np.random.default_rng(3)
+    s.x[s.kind == 0] += rng.normal(0.0, 0.1 * model.l0, size=(int((s.kind == 0).sum()), 2))
+    model.neighbors.build(s.x)
+    g = model.geometry()
+    n = ops.number_density(g, model.weight, model.c_density.re)
+    cnt = ops.neighbor_count(g, model.c_density.re)
+    surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
+                               model.beta, model.beta_count)
+    coef = 2.0 * 2 / (model.c_laplacian.lam * model.c_laplacian.n0)
+    floor = coef * float(laplacian_kernel(model.weight, 2.1 * model.l0, model.c_laplacian.re, 0))
+    system = assemble(s.x, model.neighbors, s.kind, surf, model.weight, model.c_laplacian,
+                      amg_floor=floor)
+    A = system.A
+    own = np.empty(A.shape[0], dtype=np.int64)
+    _pcg.truncate_count(A.indptr, A.indices, A.data, floor, own)
+    assert np.array_equal(system.kept_nnz, own)
+    assert 1 < own.mean() < np.diff(A.indptr).mean()
+    H0, H1 = truncated(A, floor), truncated(A, floor, system.kept_nnz.copy())
+    assert np.array_equal(H0.indptr, H1.indptr) and np.array_equal(H0.indices, H1.indices)
+    assert np.array_equal(H0.data, H1.data)
+    assert assemble(s.x, model.neighbors, s.kind, surf, model.weight,
+                    model.c_laplacian).kept_nnz is None
+
+
 def test_renewed_hierarchy_is_its_level_by_level_cycle_and_spd():
     """A hierarchy built on one configuration, its finest level renewed for moved,
     reordered particles with a new surface: the compiled cycle equals the level-by-level

@@ -138,12 +138,14 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
     :func:`predicted_density` computed it (else computed here if the source needs it)."""
     s = model.state
     shift = model.rho * model.compressibility / dt**2
+    truncate = model.c_amg is not None and model.amg_matrix == "truncated"
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
-                      workspace=model.workspace)
+                      workspace=model.workspace,
+                      amg_floor=model.amg_floor if truncate else None)
     # the compact-radius matrix of the AMG hierarchy, made only when the solver asks
-    if model.c_amg is not None and model.amg_matrix == "truncated":
-        system.hierarchy_matrix = Truncation(model.amg_floor)
+    if truncate:
+        system.hierarchy_matrix = Truncation(model.amg_floor, system.kept_nnz)
     elif model.c_amg is not None:
         system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,
                                                    model.weight, model.c_amg, shift,

@@ -19,21 +19,32 @@ OUTSIDE = np.uint32(0xFFFFFFFF)
 
 
 @njit(cache=True, parallel=True)
-def count_rows(rows, indptr, indices, code, kval, row_nnz):
+def count_rows(rows, indptr, indices, code, kval, row_nnz, coef, floor, kept_nnz):
     """Entries of each row of the matrix (the diagonal and the unknown neighbours within
     the Laplacian's radius): the lengths :func:`fill_rows` then writes, counted without a
     branch. Counting first lets the fill write the packed CSR arrays straight away: 40k
     dam break, one process, interleaved, the same matrix: 7.9 ms for a fill into row
     slots sized by the neighbour rows plus the copy that packed them, 5.6 ms for this
-    count (0.9 ms) and the fill (a slow window)."""
+    count (0.9 ms) and the fill (a slow window).
+
+    ``kept_nnz[r]`` gets the entries of row ``r`` that the AMG hierarchy's truncation at
+    ``floor`` keeps (:func:`~._pcg.truncate_count`'s count of the filled row: the
+    diagonal and the off-diagonal entries ``coef K >= floor``, the fill's own product),
+    so the renewal need not count them in a pass of its own. ``floor = inf``: no
+    truncation asked (every row gets 1)."""
     for r in prange(rows.size):
         i = rows[r]
         c = 1
+        kept = 1
         for q in range(np.uint64(indptr[i]), np.uint64(indptr[i + 1])):
             u = code[indices[q]]
+            k = kval[q]
+            unknown = u < DIRICHLET
             # the fill's own test, ``not k < 0`` (a NaN counts as the fill stores it)
-            c += 1 if (u < DIRICHLET) & (not kval[q] < 0.0) else 0
+            c += 1 if unknown & (not k < 0.0) else 0
+            kept += 1 if unknown & (coef * k >= floor) else 0
         row_nnz[r] = c
+        kept_nnz[r] = kept
 
 
 @njit(cache=True, parallel=True)

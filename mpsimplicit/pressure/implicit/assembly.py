@@ -31,10 +31,14 @@ class PPESystem:
     hierarchy_matrix: object = None
     #: (M,) diagonal of ``A``, as the assembly computed it
     diagonal: np.ndarray | None = None
+    #: (M,) entries of each row that the truncation at ``amg_floor`` keeps (the
+    #: assembly's count, for :class:`~.solver.Truncation`); None without a floor
+    kept_nnz: np.ndarray | None = None
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
-             coef: float | None = None, workspace: Workspace | None = None) -> PPESystem:
+             coef: float | None = None, workspace: Workspace | None = None,
+             amg_floor: float | None = None) -> PPESystem:
     """Build the PPE matrix for the non-surface fluid and wall particles.
 
     Parameters
@@ -46,7 +50,8 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     coefficient (default: the weight kernel, ``2d/(lambda n0)``); workspace : where the
     large arrays come from (:mod:`mpsimplicit.workspace`). The matrix then lives in the
     workspace's arrays and is overwritten by the next assembly with the same workspace;
-    without one, every array is new.
+    without one, every array is new. amg_floor : with it, the rows' lengths under the
+    AMG hierarchy's truncation at this floor are counted too (``PPESystem.kept_nnz``).
     """
     ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
@@ -70,7 +75,10 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
                           c.re, weight.code, int(kind_lap), kval)
     # the rows' lengths first, then one pass over the pairs into the packed CSR arrays
     row_nnz = ws.get("row_nnz", m, np.int64)
-    _jit.count_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, row_nnz)
+    kept_nnz = ws.get("kept_nnz", m, np.int64)
+    floor = np.inf if amg_floor is None else float(amg_floor)
+    _jit.count_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, row_nnz,
+                    float(coef), floor, kept_nnz)
     start = ws.get("row_start", m + 1, np.int64)
     start[0] = 0
     np.cumsum(row_nnz, out=start[1:])
@@ -85,4 +93,5 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     a_indptr = start.astype(index)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
-    return PPESystem(A, rows, unknown, diagonal=diagonal)
+    return PPESystem(A, rows, unknown, diagonal=diagonal,
+                     kept_nnz=None if amg_floor is None else kept_nnz)

@@ -56,7 +56,7 @@ after 4 steps, 18 after 12, 22 after 21, 28 after 40.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
@@ -219,7 +219,8 @@ class Hierarchy:
         self._none = np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64), np.empty(0)
 
     def refreshed(self, slot: np.ndarray, H: sp.csr_matrix | None = None,
-                  A: sp.csr_matrix | None = None, floor: float = 0.0) -> "Hierarchy":
+                  A: sp.csr_matrix | None = None, floor: float = 0.0,
+                  kept_nnz: np.ndarray | None = None) -> "Hierarchy":
         """This hierarchy with its finest level renewed, on the current unknowns: the
         finest matrix is ``H``, or else ``A`` truncated at ``floor`` (:func:`truncated`,
         written straight into the packed arrays); the prolongation's rows are carried over
@@ -241,7 +242,7 @@ class Hierarchy:
             raise ValueError("renew the hierarchy that was built, not a renewed one")
         if len(self.levels) == 1:                  # the coarse level alone: a new inverse
             return Hierarchy(levels=[Level(_canonical(sp.csr_matrix(H)) if H is not None
-                                           else truncated(A, floor))])
+                                           else truncated(A, floor, kept_nnz))])
         ws = self._workspace
         src = H if H is not None else A
         n = src.shape[0]
@@ -269,7 +270,7 @@ class Hierarchy:
                 return packed[0][:n + 1].view(np.int64), packed[1][:nnz], packed[2][:nnz]
 
             _truncate(A, floor, ws.get("row_nnz", n, np.int64), place,
-                      upper[:n].view(np.int64), diag[:n])
+                      upper[:n].view(np.int64), diag[:n], kept_nnz)
             a = made["a"]
         slot = np.asarray(slot, dtype=np.int64)
         nnz = int(self._p0_lengths[slot[slot >= 0]].sum())
@@ -379,17 +380,24 @@ def _packed_with_first(packed, rows, nnz, ws, name):
 class Truncation:
     """A ``hierarchy_matrix`` for :meth:`AMGCG.solve`: the hierarchy is built from ``A``
     itself without its off-diagonal entries of magnitude below ``floor`` (:func:`truncated`),
-    and renewed from it at every solve (policy ``"refresh"``) without a matrix object."""
+    and renewed from it at every solve (policy ``"refresh"``) without a matrix object.
+    ``kept_nnz``: the truncated rows' lengths if the caller counted them (the assembly
+    does, in its own count pass), which saves the truncation's count pass."""
     floor: float
+    kept_nnz: np.ndarray | None = field(default=None, compare=False)
 
 
-def _truncate(A, floor, row_nnz, place, upper, diag):
+def _truncate(A, floor, row_nnz, place, upper, diag, kept_nnz=None):
     """:func:`truncated`'s two passes (:func:`._pcg.truncate_count`, then
     :func:`._pcg.truncate_fill`) into the arrays ``place(nnz)`` returns, ``(ptr, idx,
     val)`` with ``ptr`` 64-bit; ``upper`` and ``diag`` get each row's first entry past the
-    diagonal and its diagonal. Returns ``(ptr, idx, val)``."""
+    diagonal and its diagonal. ``kept_nnz``: the rows' lengths, when the caller has them
+    (:class:`Truncation`), in place of the count pass. Returns ``(ptr, idx, val)``."""
     A = _sorted(A)
-    _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+    if kept_nnz is None:
+        _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+    else:
+        row_nnz = kept_nnz
     ptr, idx, val = place(int(row_nnz.sum()))
     ptr[0] = 0
     np.cumsum(row_nnz, out=ptr[1:])
@@ -397,20 +405,21 @@ def _truncate(A, floor, row_nnz, place, upper, diag):
     return ptr, idx, val
 
 
-def truncated(A: sp.csr_matrix, floor: float) -> sp.csr_matrix:
+def truncated(A: sp.csr_matrix, floor: float, kept_nnz=None) -> sp.csr_matrix:
     """``A`` (symmetric, off-diagonal entries negative) without its
     off-diagonal entries of magnitude below ``floor``, each dropped entry added to the
     diagonal (:func:`._pcg.truncate_fill`), in new arrays. For the PPE matrix, whose
     off-diagonal entries are ``-coef K(r)`` with a decreasing kernel ``K``, that is the
     same Laplacian on the pairs within the radius where ``coef K = floor``, with the
     surface particles' share of the diagonal kept whole: positive definite where every
-    cluster of the kept pairs reaches a surface particle within ``A``'s radius."""
+    cluster of the kept pairs reaches a surface particle within ``A``'s radius.
+    ``kept_nnz``: the rows' lengths after the truncation, if counted already."""
     n = A.shape[0]
     ptr, idx, val = _truncate(
         A, floor, np.empty(n, dtype=np.int64),
         lambda nnz: (np.empty(n + 1, dtype=np.int64), np.empty(nnz, dtype=np.uint32),
                      np.empty(nnz)),
-        np.empty(n, dtype=np.int64), np.empty(n))
+        np.empty(n, dtype=np.int64), np.empty(n), kept_nnz)
     index = np.int32 if ptr[-1] < 2**31 else np.int64
     H = sp.csr_matrix((val, idx.astype(index), ptr.astype(index)), shape=(n, n), copy=False)
     H.has_canonical_format = True
@@ -509,7 +518,8 @@ class AMGCG:
             return hier, self._map(A, ids, slot, diagonal)
         slot = self._slots(np.asarray(ids, dtype=np.int64)) if slot is None else slot
         if isinstance(hierarchy_matrix, Truncation):
-            hier = hier.refreshed(slot, A=A, floor=hierarchy_matrix.floor)
+            hier = hier.refreshed(slot, A=A, floor=hierarchy_matrix.floor,
+                                  kept_nnz=hierarchy_matrix.kept_nnz)
         else:
             H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
             hier = hier.refreshed(slot, H=A if H is None else H)
@@ -576,7 +586,7 @@ class AMGCG:
         rebuilt = self._needs_rebuild(ids, A.shape[0], slot)
         if rebuilt:
             if isinstance(hierarchy_matrix, Truncation):
-                H = truncated(A, hierarchy_matrix.floor)
+                H = truncated(A, hierarchy_matrix.floor, hierarchy_matrix.kept_nnz)
             else:
                 H = hierarchy_matrix() if callable(hierarchy_matrix) else hierarchy_matrix
                 # a copy: A may live in a workspace that the next assembly overwrites
