@@ -421,6 +421,8 @@ def test_assembly_counts_the_truncated_rows_as_the_truncation_does():
     H0, H1 = truncated(A, floor), truncated(A, floor, system.kept_nnz.copy())
     assert np.array_equal(H0.indptr, H1.indptr) and np.array_equal(H0.indices, H1.indices)
     assert np.array_equal(H0.data, H1.data)
+    with pytest.raises(ValueError, match="row lengths"):
+        truncated(A, floor, system.kept_nnz[:-1])
     assert assemble(s.x, model.neighbors, s.kind, surf, model.weight,
                     model.c_laplacian).kept_nnz is None
 

@@ -396,6 +396,9 @@ def _truncate(A, floor, row_nnz, place, upper, diag, kept_nnz=None):
     A = _sorted(A)
     if kept_nnz is None:
         _pcg.truncate_count(A.indptr, A.indices, A.data, float(floor), row_nnz)
+    elif kept_nnz.size != A.shape[0]:
+        raise ValueError(f"kept_nnz has {kept_nnz.size} row lengths for a matrix of "
+                         f"{A.shape[0]} rows")
     else:
         row_nnz = kept_nnz
     ptr, idx, val = place(int(row_nnz.sum()))
