@@ -8,15 +8,21 @@ from mpsimplicit.particles import DUMMY
 from mpsimplicit.pressure.implicit import AMGCG, assemble, detect_free_surface
 
 
-def tank_system(l0=0.02, **kw):
-    model, _ = cases.build("hydrostatic", l0=l0, **kw)
+def surface_of(model):
+    """The model's neighbour list built at its positions, and its free-surface flags."""
     s = model.state
     model.neighbors.build(s.x)
     g = model.geometry()
     n = ops.number_density(g, model.weight, model.c_density.re)
     cnt = ops.neighbor_count(g, model.c_density.re)
-    surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
+    return detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
                                model.beta, model.beta_count)
+
+
+def tank_system(l0=0.02, **kw):
+    model, _ = cases.build("hydrostatic", l0=l0, **kw)
+    s = model.state
+    surf = surface_of(model)
     return model, surf, assemble(s.x, model.neighbors, s.kind, surf, model.weight,
                                  model.c_laplacian)
 
@@ -403,12 +409,7 @@ def test_assembly_counts_the_truncated_rows_as_the_truncation_does():
     s = model.state
     rng = np.random.default_rng(3)
     s.x[s.kind == 0] += rng.normal(0.0, 0.1 * model.l0, size=(int((s.kind == 0).sum()), 2))
-    model.neighbors.build(s.x)
-    g = model.geometry()
-    n = ops.number_density(g, model.weight, model.c_density.re)
-    cnt = ops.neighbor_count(g, model.c_density.re)
-    surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
-                               model.beta, model.beta_count)
+    surf = surface_of(model)
     coef = 2.0 * 2 / (model.c_laplacian.lam * model.c_laplacian.n0)
     floor = coef * float(laplacian_kernel(model.weight, 2.1 * model.l0, model.c_laplacian.re, 0))
     system = assemble(s.x, model.neighbors, s.kind, surf, model.weight, model.c_laplacian,
