@@ -149,12 +149,14 @@ class Model:
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
 
-    def update_neighbors(self, reorder: bool = False) -> bool:
+    def update_neighbors(self, reorder: bool = False, carry: tuple = ()):
         """Rebuild the neighbour list if particles moved too far; with ``reorder``, first
-        store the particles in cell order (all per-particle arrays are permuted together)."""
+        store the particles in cell order (all per-particle arrays are permuted together).
+        ``carry``: the caller's own per-particle arrays (first axis N, or None), permuted
+        along with the state. Returns ``(rebuilt, carry)``."""
         nl = self.neighbors
         if not nl.needs_rebuild(self.state.x):
-            return False
+            return False, carry
         binning = None
         if reorder:
             order, binning = nl.cell_order(self.state.x, binned=True)
@@ -162,8 +164,9 @@ class Model:
             if self.nu_t is not None:
                 self.nu_t = self.nu_t[order]
             self._fluid_rows = None
+            carry = tuple(None if a is None else np.take(a, order, axis=0) for a in carry)
         nl.build(self.state.x, binning=binning)
-        return True
+        return True, carry
 
     def geometry(self) -> ops.Geometry:
         """Positions + the current neighbour list, for operator calls."""

@@ -208,3 +208,47 @@ def test_compiled_max_speed_equals_numpy_bit_for_bit(rng):
         assert timestep.stable_dt(u[rows], 0.01, 1e-6, 0.2, 0.2, 1.0) == \
             timestep.stable_dt(None, 0.01, 1e-6, 0.2, 0.2, 1.0, umax=want)
     assert timestep.max_speed(u, rows[:0]) == 0.0
+
+
+def test_a_rebuild_after_the_prediction_stores_particles_in_cell_order():
+    """Once particles move about a skin in a step, the list is rebuilt after the
+    prediction, and that build too stores the particles in cell order (carrying the
+    step's own arrays, u* among them). The step then equals the same step without that
+    reorder, particle by particle (matched by id), to the pressure solve's tolerance."""
+    import copy
+
+    from mpsimplicit import cases
+    from mpsimplicit.model import Model
+
+    a, _ = cases.build("dam-break", l0=0.146 / 15)
+    plain = Model.update_neighbors
+    calls = []
+
+    def spy(self, reorder=False, carry=()):
+        calls.append((reorder, self.neighbors.needs_rebuild(self.state.x)))
+        return plain(self, reorder and allow_reorder, carry)
+
+    Model.update_neighbors = spy
+    try:
+        for _ in range(200):            # to a step whose only rebuild follows the prediction
+            b = copy.deepcopy(a)
+            calls.clear()
+            allow_reorder = True
+            a.step(a.time_step())
+            if [c[1] for c in calls] == [False, True]:
+                break
+        else:
+            raise AssertionError("no step rebuilt only after the prediction")
+        assert calls == [(True, False), (True, True)]
+        allow_reorder = False
+        b.step(b.time_step())
+    finally:
+        Model.update_neighbors = plain
+    n = a.state.n
+    assert np.array_equal(a.neighbors.cell_order(a.neighbors.x_ref), np.arange(n))
+    assert not np.array_equal(a.state.id, b.state.id)        # a was reordered, b not
+    ia, ib = np.argsort(a.state.id), np.argsort(b.state.id)
+    scale = np.abs(b.state.p).max()
+    assert np.abs(a.state.p[ia] - b.state.p[ib]).max() <= 1e-6 * scale
+    assert np.abs(a.state.u[ia] - b.state.u[ib]).max() <= 1e-6 * np.abs(b.state.u).max()
+    assert np.abs(a.state.x[ia] - b.state.x[ib]).max() <= 1e-9

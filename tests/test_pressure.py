@@ -494,3 +494,30 @@ def test_refresh_policy_keeps_the_hierarchy_and_reaches_rtol_on_moved_systems():
     u, v = np.random.default_rng(4).random((2, A.shape[0]))
     assert abs(u @ M(v) - v @ M(u)) < 1e-10 * abs(u @ M(v))
     assert u @ M(u) > 0
+
+
+def test_hierarchy_build_holds_blas_to_one_thread_and_restores_it(monkeypatch):
+    """The build's dense calls run with one BLAS thread (OpenBLAS's spinning threads
+    otherwise slow the compiled kernels after it, mpsimplicit/pressure/implicit/blas.py);
+    the user's setting is back afterwards."""
+    from threadpoolctl import threadpool_info
+
+    from mpsimplicit.pressure.implicit import solver
+
+    def blas_threads():
+        return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+
+    before = blas_threads()
+    assert before                                 # NumPy's BLAS is loaded and seen
+    seen = []
+    plain = solver.smoothed_aggregation
+
+    def spy(*args, **kwargs):
+        seen.append(blas_threads())
+        return plain(*args, **kwargs)
+
+    monkeypatch.setattr(solver, "smoothed_aggregation", spy)
+    _, _, system = tank_system(l0=0.01)
+    solver.Hierarchy(system.A)
+    assert seen and all(t == 1 for t in seen[0])
+    assert blas_threads() == before

@@ -56,7 +56,11 @@ def step(model, dt: float) -> StepInfo:
         acc = explicit_acceleration(model, fluid)
         u_star = predict(model, acc, dt, fluid)
     with phase(model, "neighbors"):
-        model.update_neighbors()
+        # once the particles move about a skin in a step, this rebuild is the step's only
+        # one (the correction moves them too little for the next step's): so it too stores
+        # them in cell order, or the storage order decays with the flow
+        _, (u_star, n_old) = model.update_neighbors(reorder=True, carry=(u_star, n_old))
+        fluid = model.fluid_rows
     with phase(model, "free_surface"):
         n_star, count, div_u = predicted_density(model)
         surface = free_surface(model, n_star, count)

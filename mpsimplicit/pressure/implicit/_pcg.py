@@ -162,10 +162,14 @@ def gauss_seidel_backward_blocks(ptr, idx, val, diag, x, b, x_old, nblocks):
                     else:
                         s -= val[k] * x_old[j]
             else:                                 # the whole row in the block (most rows)
+                # the whole row's product, then the diagonal's term taken back out: no
+                # branch in the loop. Skipping the diagonal inside it mispredicts once a
+                # row where its place varies; on the 5 s flume's PPE at t = 2 s (34k rows,
+                # particles no longer on a lattice) this sweep took 0.48 -> 0.34 ms
+                t = 0.0
                 for k in range(start, stop):
-                    j = idx[k]
-                    if j != i:
-                        s -= val[k] * x[j]
+                    t += val[k] * x[idx[k]]
+                s -= t - d * x[i]
             x[i] = s / d
 
 

@@ -65,7 +65,7 @@ from pyamg.aggregation import fit_candidates, standard_aggregation
 from pyamg.strength import symmetric_strength_of_connection
 
 from ...workspace import Workspace
-from . import _pcg
+from . import _pcg, blas
 
 
 @dataclass
@@ -184,14 +184,16 @@ class Hierarchy:
         """The hierarchy of ``H`` (:func:`smoothed_aggregation`), or, given ``levels``,
         those levels as they are (``coarse_inv``: the coarsest matrix's inverse, when the
         caller has it)."""
-        if levels is None:
-            levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS)
+        with blas.single_threaded():        # (blas.py: spinning BLAS threads)
+            if levels is None:
+                levels = smoothed_aggregation(H, self.MAX_COARSE, self.MAX_LEVELS)
+            if coarse_inv is None:
+                coarse = levels[-1].A.toarray()
+                # symmetric by construction; the pseudo-inverse only differs from the
+                # inverse on a singular coarse operator (a closed domain without a
+                # pressure reference)
+                coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
         fine = [_canonical(lvl.A) for lvl in levels[:-1]]
-        if coarse_inv is None:
-            coarse = levels[-1].A.toarray()
-            # symmetric by construction; the pseudo-inverse only differs from the inverse on
-            # a singular coarse operator (a closed domain without a pressure reference)
-            coarse_inv = np.ascontiguousarray(scipy.linalg.pinvh(coarse))
         sizes = np.array([lvl.A.shape[0] for lvl in levels], dtype=np.int64)
         # the packed arrays of :meth:`refreshed` (each renewal overwrites the last one's)
         self._workspace = Workspace()
