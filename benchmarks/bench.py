@@ -17,7 +17,10 @@ Cases are fixed and deterministic (lattice initial conditions, no randomness):
   ``l0 = 0.015 m``), the geometry the peers were timed on.
 
 Step mode (default): ``--warmup`` untimed steps (compilation and the start of the
-collapse), then ``--steps`` timed ones. Time-to-solution mode (``--time-to-solution T``):
+collapse), then ``--steps`` timed ones. These steps are early in the flow, on particles
+still near their initial lattice; ``--restart CHECKPOINT`` times steps of a checkpoint's
+model instead, late in a flow (on the flume at t = 2 s the same particle count took
+1.6x the time a step, docs/performance.md, ninth round). Time-to-solution mode (``--time-to-solution T``):
 the case runs as a user runs it (``Simulation`` writing its output frames, log and
 checkpoint to a temporary directory) to simulated time ``T``; compilation is done first
 (two steps of the same case at a 4x coarser spacing, timed and reported apart). Dam breaks then report their surge front
@@ -72,12 +75,18 @@ def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
     }
 
 
-def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None) -> dict:
+def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None,
+              restart=None) -> dict:
     from mpsimplicit import cases
 
-    spec = {**CASES[name], **(overrides or {})}
-    case = spec.pop("case")
-    model, _ = cases.build(case, pressure=variant, **spec)
+    if restart is not None:       # the model of a checkpoint, as it was (variant included)
+        from mpsimplicit.simulation import Simulation
+
+        model = Simulation.restart(restart).model
+    else:
+        spec = {**CASES[name], **(overrides or {})}
+        case = spec.pop("case")
+        model, _ = cases.build(case, pressure=variant, **spec)
     t0 = time.perf_counter()
     model.step(model.time_step())
     first = time.perf_counter() - t0
@@ -168,36 +177,55 @@ def main(argv=None):
                     help="compile into an empty Numba cache (measures compile time)")
     ap.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                     help="change a case parameter (e.g. --set turbulence=sps)")
+    ap.add_argument("--restart", metavar="CHECKPOINT",
+                    help="step mode from this checkpoint, the model as it was (a run "
+                         "writes OUT/CASE.checkpoint.h5 at its end: `mpsimplicit run flume "
+                         "--set l0=0.005 --set t_end=2 --out OUT`): steps late in a flow, "
+                         "on particles long off their initial lattice")
     ap.add_argument("--json", help="write the rows to this file")
     args = ap.parse_args(argv)
+    if args.restart and (args.time_to_solution or args.set or args.cold_cache):
+        ap.error("--restart times steps of the checkpoint's model as it is: it takes no "
+                 "--time-to-solution, --set or --cold-cache")
     if args.cold_cache:        # before Numba is imported: it reads the variable then
         os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="numba-cold-")
     from mpsimplicit.parameters import parse_assignments
 
     overrides = parse_assignments(args.set)
     rows = []
-    for name in args.case or DEFAULT_CASES:
-        for variant in args.variant or ("implicit", "weakly_compressible"):
-            if args.time_to_solution:
-                r = run_to(name, variant, args.time_to_solution, overrides)
-            else:
-                r = run_steps(name, variant, args.steps, args.warmup, overrides)
-            r["overrides"] = overrides
-            rows.append(r)
-            phases = ", ".join(f"{k} {1000 * v / r['steps']:.1f}"
-                               for k, v in r["phases_s"].items())
-            extra = "".join(f", {k} {r[k]:.4g}" for k in
-                            ("front_rrmse_martin_moyce", "surface_rrmse_ritter_chanson")
-                            if k in r)
-            print(f"{name} [{variant}]: {r['n_particles']} particles, {r['steps']} steps, "
-                  f"{r['wall_s']:.1f} s wall, {r['ms_per_step']:.1f} ms/step, "
-                  f"{r['particle_steps_per_s']:.3g} particle-steps/s, "
-                  f"dt {r['mean_dt_s']:.2e} s, {r['wall_s_per_simulated_s']:.3g} s wall per "
-                  f"simulated s, CG {r['cg_iterations_per_step']:.1f} it/step, "
-                  f"{r['amg_builds']} AMG builds, {r['neighbor_builds']} neighbour builds, "
-                  f"first step {r['first_step_s_incl_compile']:.1f} s, "
-                  f"peak RSS {r['peak_rss_mb']:.0f} MB{extra}\n  phases (ms/step): {phases}",
-                  flush=True)
+    if args.restart:
+        from mpsimplicit.io.checkpoint import read_checkpoint
+
+        ck = read_checkpoint(args.restart)
+        label = f"{ck.case} from t = {ck.time:.3g} s"
+        variant = ck.config.get("pressure", "implicit")
+        jobs = [(label, variant)]
+    else:
+        jobs = [(n, v) for n in args.case or DEFAULT_CASES
+                for v in args.variant or ("implicit", "weakly_compressible")]
+    for name, variant in jobs:
+        if args.restart:
+            r = run_steps(name, variant, args.steps, args.warmup, restart=args.restart)
+        elif args.time_to_solution:
+            r = run_to(name, variant, args.time_to_solution, overrides)
+        else:
+            r = run_steps(name, variant, args.steps, args.warmup, overrides)
+        r["overrides"] = overrides
+        rows.append(r)
+        phases = ", ".join(f"{k} {1000 * v / r['steps']:.1f}"
+                           for k, v in r["phases_s"].items())
+        extra = "".join(f", {k} {r[k]:.4g}" for k in
+                        ("front_rrmse_martin_moyce", "surface_rrmse_ritter_chanson")
+                        if k in r)
+        print(f"{name} [{variant}]: {r['n_particles']} particles, {r['steps']} steps, "
+              f"{r['wall_s']:.1f} s wall, {r['ms_per_step']:.1f} ms/step, "
+              f"{r['particle_steps_per_s']:.3g} particle-steps/s, "
+              f"dt {r['mean_dt_s']:.2e} s, {r['wall_s_per_simulated_s']:.3g} s wall per "
+              f"simulated s, CG {r['cg_iterations_per_step']:.1f} it/step, "
+              f"{r['amg_builds']} AMG builds, {r['neighbor_builds']} neighbour builds, "
+              f"first step {r['first_step_s_incl_compile']:.1f} s, "
+              f"peak RSS {r['peak_rss_mb']:.0f} MB{extra}\n  phases (ms/step): {phases}",
+              flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)
