@@ -149,22 +149,32 @@ class Model:
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
 
+    #: with ``reorder``, the particles are permuted into cell order only once cell order
+    #: breaks the stored order's runs at more than this fraction of places (about half as
+    #: many particles have changed cell since the last reorder); below it the build takes
+    #: the particles as stored, which costs it little (docs/performance.md, ninth round)
+    REORDER_BREAKS = 0.1
+
     def update_neighbors(self, reorder: bool = False, carry: tuple = ()):
         """Rebuild the neighbour list if particles moved too far; with ``reorder``, first
-        store the particles in cell order (all per-particle arrays are permuted together).
-        ``carry``: the caller's own per-particle arrays (first axis N, or None), permuted
-        along with the state. Returns ``(rebuilt, carry)``."""
+        store the particles in cell order (all per-particle arrays are permuted together)
+        once their order has decayed (:attr:`REORDER_BREAKS`). ``carry``: the caller's own
+        per-particle arrays (first axis N, or None), permuted along with the state.
+        Returns ``(rebuilt, carry)``."""
         nl = self.neighbors
         if not nl.needs_rebuild(self.state.x):
             return False, carry
         binning = None
         if reorder:
             order, binning = nl.cell_order(self.state.x, binned=True)
-            self.state = self.state.take(order)
-            if self.nu_t is not None:
-                self.nu_t = self.nu_t[order]
-            self._fluid_rows = None
-            carry = tuple(None if a is None else np.take(a, order, axis=0) for a in carry)
+            if binning.run_breaks() > self.REORDER_BREAKS * self.state.n:
+                self.state = self.state.take(order)
+                if self.nu_t is not None:
+                    self.nu_t = self.nu_t[order]
+                self._fluid_rows = None
+                carry = tuple(None if a is None else np.take(a, order, axis=0)
+                              for a in carry)
+                binning = binning.reordered()
         nl.build(self.state.x, binning=binning)
         return True, carry
 

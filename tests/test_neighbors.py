@@ -163,9 +163,9 @@ def test_row_scratch_holds_every_row_after_builds_and_drops(rng):
 
 @pytest.mark.parametrize("periodic", [False, True])
 def test_build_from_the_reorders_binning_equals_a_fresh_build(rng, periodic):
-    """The binning that ``cell_order(binned=True)`` hands on, for the particles stored in
-    its order, gives the list a fresh build gives them: the same rows, entry for entry
-    (2D and 3D, with a periodic axis)."""
+    """The binning that ``cell_order(binned=True)`` hands on gives the list a fresh build
+    gives: reordered, for the particles stored in its order; as it is, for the particles
+    as stored. The same rows, entry for entry (2D and 3D, with a periodic axis)."""
     for dim in (2, 3):
         x = rng.uniform(0, 1, size=(900 if dim == 2 else 2500, dim))
         period = np.zeros(dim)
@@ -174,11 +174,20 @@ def test_build_from_the_reorders_binning_equals_a_fresh_build(rng, periodic):
         a = NeighborList(0.1, 0.02, period)
         order, binning = a.cell_order(x, binned=True)
         xs = np.take(x, order, axis=0)
-        a.build(xs, binning=binning)
+        a.build(xs, binning=binning.reordered())
         b = NeighborList(0.1, 0.02, period)
         b.build(xs)
         assert np.array_equal(a.indptr, b.indptr)
         assert np.array_equal(a.indices, b.indices)
         assert a.n_pairs > 10 * x.shape[0]
         with pytest.raises(ValueError, match="binning"):
-            a.build(xs[:-1], binning=binning)
+            a.build(xs[:-1], binning=binning.reordered())
+        # the binning of the particles as stored: the list of a fresh build of x
+        c = NeighborList(0.1, 0.02, period)
+        c.build(x, binning=binning)
+        d = NeighborList(0.1, 0.02, period)
+        d.build(x)
+        assert np.array_equal(c.indptr, d.indptr)
+        assert np.array_equal(c.indices, d.indices)
+        assert binning.run_breaks() == np.count_nonzero(np.diff(order.astype(int)) != 1)
+        assert binning.reordered().run_breaks() == 0

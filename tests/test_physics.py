@@ -210,7 +210,7 @@ def test_compiled_max_speed_equals_numpy_bit_for_bit(rng):
     assert timestep.max_speed(u, rows[:0]) == 0.0
 
 
-def test_a_rebuild_after_the_prediction_stores_particles_in_cell_order():
+def test_a_rebuild_after_the_prediction_stores_particles_in_cell_order(monkeypatch):
     """Once particles move about a skin in a step, the list is rebuilt after the
     prediction, and that build too stores the particles in cell order (carrying the
     step's own arrays, u* among them). The step then equals the same step without that
@@ -220,6 +220,7 @@ def test_a_rebuild_after_the_prediction_stores_particles_in_cell_order():
     from mpsimplicit import cases
     from mpsimplicit.model import Model
 
+    monkeypatch.setattr(Model, "REORDER_BREAKS", 0.0)     # reorder at every build
     a, _ = cases.build("dam-break", l0=0.146 / 15)
     plain = Model.update_neighbors
     calls = []
@@ -252,3 +253,26 @@ def test_a_rebuild_after_the_prediction_stores_particles_in_cell_order():
     assert np.abs(a.state.p[ia] - b.state.p[ib]).max() <= 1e-6 * scale
     assert np.abs(a.state.u[ia] - b.state.u[ib]).max() <= 1e-6 * np.abs(b.state.u).max()
     assert np.abs(a.state.x[ia] - b.state.x[ib]).max() <= 1e-9
+
+
+def test_builds_reorder_once_the_stored_order_has_decayed():
+    """With the default threshold the builds leave the particles as stored while cell
+    order breaks their runs at few places, and reorder them once it breaks them at more
+    than ``REORDER_BREAKS`` of the places: at every build the order the list was built
+    on is within that bound, and both kinds of build happen in a collapsing dam break."""
+    from mpsimplicit import cases
+    from mpsimplicit.model import Model
+
+    m, _ = cases.build("dam-break", l0=0.146 / 25)
+    n = m.state.n
+    kinds = set()
+    for _ in range(120):
+        ids = m.state.id.copy()
+        builds = m.neighbors.builds
+        m.step(m.time_step())
+        if m.neighbors.builds == builds or m.removed:
+            continue
+        _, binning = m.neighbors.cell_order(m.neighbors.x_ref, binned=True)
+        assert binning.run_breaks() <= Model.REORDER_BREAKS * n
+        kinds.add(bool(np.array_equal(ids, m.state.id)))
+    assert kinds == {True, False}

@@ -378,3 +378,13 @@ def max_displacement2(x, x_ref, period):
             s += dx * dx
         best[i] = s
     return best.max() if n > 0 else 0.0
+
+
+@njit(cache=True)
+def run_breaks(order):
+    """Number of ``k`` with ``order[k + 1] != order[k] + 1``."""
+    c = 0
+    for k in range(order.size - 1):
+        if order[k + 1] != order[k] + 1:
+            c += 1
+    return c

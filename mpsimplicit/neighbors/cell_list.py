@@ -21,6 +21,7 @@ particles.
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,6 +33,38 @@ from . import _jit
 
 #: dtype of the neighbour indices (module docstring: why unsigned)
 INDEX = np.uint32
+
+
+@dataclass(frozen=True)
+class Binning:
+    """The cell grid of a set of positions (``lo``, ``cell``, ``ncell``), the cell of each
+    particle as stored (``cell_of``), each cell's first place in cell order (``start``)
+    and the permutation into cell order (``order``; None: stored in cell order)."""
+
+    lo: np.ndarray
+    cell: np.ndarray
+    ncell: np.ndarray
+    cell_of: np.ndarray
+    start: np.ndarray
+    order: np.ndarray | None
+
+    def __iter__(self):
+        return iter((self.lo, self.cell, self.ncell, self.cell_of, self.start, self.order))
+
+    def reordered(self) -> "Binning":
+        """The binning of the particles once stored in cell order."""
+        if self.order is None:
+            return self
+        return Binning(self.lo, self.cell, self.ncell, np.take(self.cell_of, self.order),
+                       self.start, None)
+
+    def run_breaks(self) -> int:
+        """How often cell order breaks the stored order's runs (``order[k+1] !=
+        order[k] + 1``): 0 when the particles are stored in cell order; each particle
+        that has changed cell since adds about two."""
+        if self.order is None or self.order.size < 2:
+            return 0
+        return _jit.run_breaks(self.order)
 
 
 class NeighborList:
@@ -137,15 +170,16 @@ class NeighborList:
         """Permutation that sorts particles by cell. Storing particles in this order makes
         the search read positions sequentially and its rows come out sorted.
 
-        With ``binned``, returns ``(order, binning)``: ``binning`` is the binning of the
-        particles once stored in that order (``x[order]``), which :meth:`build` then takes
-        instead of binning them again. It is what a new binning would give: the grid
+        With ``binned``, returns ``(order, binning)``: ``binning`` (a :class:`Binning`)
+        bins the particles as they are stored now, ``binning.reordered()`` the particles
+        once stored in that order (``x[order]``); :meth:`build` takes either instead of
+        binning them again. The reordered one is what a new binning would give: the grid
         depends only on the set of positions, and the counting sort is stable."""
         lo, cell, ncell, period = self._grid(x)
         cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, period)
         if not binned:
             return order
-        return order, (lo, cell, ncell, np.take(cell_of, order), start)
+        return order, Binning(lo, cell, ncell, cell_of, start, order)
 
     def _grid(self, x):
         n, d = x.shape
@@ -187,10 +221,11 @@ class NeighborList:
             lo, cell, ncell, _ = self._grid(x)
             cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
         else:
-            lo, cell, ncell, cell_of, start = binning
+            lo, cell, ncell, cell_of, start, order = binning
             if cell_of.size != n:
                 raise ValueError(f"the binning is of {cell_of.size} particles, not {n}")
-            order = np.arange(n, dtype=INDEX)      # stored in cell order already
+            if order is None:
+                order = np.arange(n, dtype=INDEX)      # stored in cell order already
         counts = np.empty(n, dtype=np.int64)
         c2 = self.cutoff**2
         if self.capacity == 0:
