@@ -500,15 +500,13 @@ def test_hierarchy_build_holds_blas_to_one_thread_and_restores_it(monkeypatch):
     """The build's dense calls run with one BLAS thread (OpenBLAS's spinning threads
     otherwise slow the compiled kernels after it, mpsimplicit/pressure/implicit/blas.py);
     the user's setting is back afterwards."""
-    from threadpoolctl import threadpool_info
+    from threadpoolctl import threadpool_info, threadpool_limits
 
     from mpsimplicit.pressure.implicit import solver
 
     def blas_threads():
         return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
 
-    before = blas_threads()
-    assert before                                 # NumPy's BLAS is loaded and seen
     seen = []
     plain = solver.smoothed_aggregation
 
@@ -518,6 +516,11 @@ def test_hierarchy_build_holds_blas_to_one_thread_and_restores_it(monkeypatch):
 
     monkeypatch.setattr(solver, "smoothed_aggregation", spy)
     _, _, system = tank_system(l0=0.01)
-    solver.Hierarchy(system.A)
+    # as in a script that imported NumPy before the package (its OPENBLAS_NUM_THREADS=1
+    # then comes too late): two BLAS threads
+    with threadpool_limits(limits=2, user_api="blas"):
+        before = blas_threads()
+        assert before and all(t == 2 for t in before)     # NumPy's BLAS, seen
+        solver.Hierarchy(system.A)
+        assert blas_threads() == before
     assert seen and all(t == 1 for t in seen[0])
-    assert blas_threads() == before
