@@ -48,9 +48,6 @@ class Binning:
     start: np.ndarray
     order: np.ndarray | None
 
-    def __iter__(self):
-        return iter((self.lo, self.cell, self.ncell, self.cell_of, self.start, self.order))
-
     def reordered(self) -> "Binning":
         """The binning of the particles once stored in cell order."""
         if self.order is None:
@@ -210,9 +207,10 @@ class NeighborList:
         return lo, cell, ncell, self.period
 
     def build(self, x: np.ndarray, binning=None):
-        """Build the list for positions ``x`` (N, d). ``binning``: the one
-        :meth:`cell_order` returned with the order ``x`` is stored in (saves binning the
-        particles a second time)."""
+        """Build the list for positions ``x`` (N, d). ``binning``: a :class:`Binning` of
+        ``x`` as it is stored (the one :meth:`cell_order` returned, or its
+        ``reordered()`` once ``x`` was permuted into cell order); saves binning the
+        particles a second time."""
         n = x.shape[0]
         if n > np.iinfo(INDEX).max:
             raise ValueError(f"{n} particles exceed the neighbour list's index range "
@@ -221,7 +219,8 @@ class NeighborList:
             lo, cell, ncell, _ = self._grid(x)
             cell_of, start, order = _jit.bin_particles(x, lo, cell, ncell, self.period)
         else:
-            lo, cell, ncell, cell_of, start, order = binning
+            lo, cell, ncell = binning.lo, binning.cell, binning.ncell
+            cell_of, start, order = binning.cell_of, binning.start, binning.order
             if cell_of.size != n:
                 raise ValueError(f"the binning is of {cell_of.size} particles, not {n}")
             if order is None:
