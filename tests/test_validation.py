@@ -26,7 +26,7 @@ def test_quick_validation_suite(tmp_path):
     assert all(np.isfinite(c["value"]) for c in checks)
     for png in ("poiseuille/poiseuille_profiles_implicit.png",
                 "hydrostatic/hydrostatic_profile.png", "dam-break/dam_break_front_height.png",
-                "flume/flume_profile.png"):
+                "flume/flume_profile.png", "flume/flume_rrmse_time.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
     assert "| case | variant |" in p.stdout
 

@@ -3,6 +3,13 @@
 Ritter's solution in Chanson's form with slope, over the wave region ``-1 < x' < 2``
 (``x' = x / (t sqrt(gD))`` from the dam), at l0 = 0.025 and 0.01 m. Metric: RRMSE of the
 depth, and the largest error over D.
+
+The full suite runs the flume on to t = 2.0 s and reports the same RRMSE there: that is
+the comparison of the seed's Chapter 6 (Figs. 6-10 and 6-11: l0 = 0.025 m, t = 2.0 s,
+against the analytical solution), where its single-phase MPS scored 0.124 and its
+air-water (particle-fraction, surface tension) MPS 0.061. Those rows are reported, not
+asserted: the threshold is issue #4's, at t' = 3.13. Every run (the quick one too) also
+plots the RRMSE of each frame against t'.
 """
 from __future__ import annotations
 
@@ -13,14 +20,27 @@ from mpsimplicit.cases import flume as case
 from .common import Check, pyplot, run_case
 
 NAME = "flume"
+D = 0.25
+G = 9.81
+T_SEED_CH6 = 2.0          # s, the seed's Chapter 6 comparison time
+SEED_CH6 = {"single-phase MPS": 0.124, "air-water MPS": 0.061}   # RRMSE, l0 = 0.025 m
+
+
+def history(results, t_from: float = 0.15):
+    """``(t', RRMSE)`` of every frame from ``t_from`` seconds on."""
+    times = results.times[results.times >= t_from]
+    rows = [case.compare(results, T=t * np.sqrt(G / D)) for t in times]
+    return np.array([m["T"] for m in rows]), np.array([m["rrmse"] for m in rows])
 
 
 def run(out, quick=False, variants=("implicit",)):
     resolutions = (0.05,) if quick else (0.025, 0.01)
-    checks, curves = [], {}
+    overrides = {} if quick else {"t_end": T_SEED_CH6 + 0.01}
+    checks, curves, histories = [], {}, {}
     for variant in variants:
         for l0 in resolutions:
-            res, wall, steps = run_case("flume", out / f"{variant}_l0_{l0:g}", variant, l0=l0)
+            res, wall, steps = run_case("flume", out / f"{variant}_l0_{l0:g}", variant, l0=l0,
+                                        **overrides)
             m = case.compare(res)
             curves[(variant, l0)] = m
             finest = l0 == resolutions[-1]
@@ -30,16 +50,22 @@ def run(out, quick=False, variants=("implicit",)):
                                 m["rrmse"], thr, thr is not None and variant == "implicit"))
             checks.append(Check(NAME, variant, lab, "surface_max_error_over_D",
                                 m["max_error_over_D"], None, False))
+            histories[(variant, l0)] = history(res)
+            if quick:
+                continue
+            late = case.compare(res, T=T_SEED_CH6 * np.sqrt(G / D))
+            lab = f"l0 = {l0:g} m, t = {late['t']:.2f} s (t' = {late['T']:.1f})"
+            checks.append(Check(NAME, variant, lab, "surface_rrmse_ritter_chanson",
+                                late["rrmse"], None, False))
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     first = next(iter(curves.values()))
-    D = 0.25
-    c = np.sqrt(9.81 * D) * first["t"]
+    c = np.sqrt(G * D) * first["t"]
     xr = np.linspace(-1.2, 2.0, 300)
     ax.plot(xr, case.chanson(xr * c, first["t"], D, 0.0093) / D, "k-",
             label="Ritter / Chanson (slope)")
     for (variant, l0), m in curves.items():
-        x = (np.array(m["x"]) - 3.37) / (np.sqrt(9.81 * D) * m["t"])
+        x = (np.array(m["x"]) - 3.37) / (np.sqrt(G * D) * m["t"])
         ax.plot(x, np.array(m["depth"]) / D, "-" if variant == "implicit" else "--",
                 label=f"{variant}, l0 = {l0:g} m")
     ax.set_xlabel("x' = x / (t sqrt(gD))")
@@ -49,4 +75,22 @@ def run(out, quick=False, variants=("implicit",)):
     fig.tight_layout()
     fig.savefig(out / "flume_profile.png", dpi=110)
     plt.close(fig)
+    if histories:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        for (variant, l0), (T, e) in histories.items():
+            ax.plot(T, e, "-" if variant == "implicit" else "--",
+                    label=f"{variant}, l0 = {l0:g} m")
+        Ts = T_SEED_CH6 * np.sqrt(G / D)
+        for (label, value), mark in zip(SEED_CH6.items(), ("s", "D")):
+            ax.plot([Ts], [value], mark, color="k", label=f"seed Ch. 6, {label}, l0 = 0.025 m")
+        ax.axhline(0.08, color="0.6", lw=0.8, ls=":", label="issue #4 threshold (t' = 3.13)")
+        ax.axvline(case.T_PROFILE, color="0.6", lw=0.8)
+        ax.set_xlabel("t' = t sqrt(g/D)")
+        ax.set_ylabel("surface RRMSE against Ritter / Chanson")
+        ax.set_ylim(bottom=0)
+        ax.set_title("Long flume dam break: profile error over time")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / "flume_rrmse_time.png", dpi=110)
+        plt.close(fig)
     return checks
