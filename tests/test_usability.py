@@ -257,11 +257,17 @@ def test_plot_and_animate(tmp_path):
 
 
 # -- checkpoint / restart ----------------------------------------------------------------------
-@pytest.mark.parametrize("n", [12, 30])
-def test_restart_is_bitwise_identical(tmp_path, n):
+@pytest.mark.parametrize("n, reorder", [(12, False), (30, False), (30, True)])
+def test_restart_is_bitwise_identical(tmp_path, n, reorder, monkeypatch):
     """Run 0.2 s straight, and 0.1 s + restart to 0.2 s: identical x, u, p, and the same
     output file contents. At L/12 the AMG hierarchy is one dense level; at L/30 it has
-    coarse levels, which the restart rebuilds from the checkpoint and then renews."""
+    coarse levels, which the restart rebuilds from the checkpoint and then renews. With
+    ``reorder`` every list build stores the particles in cell order, the builds in the
+    middle of a step included (``Model.REORDER_BREAKS = 0``)."""
+    from mpsimplicit.model import Model
+
+    if reorder:
+        monkeypatch.setattr(Model, "REORDER_BREAKS", 0.0)
     kw = dict(l0=0.146 / n, output_interval=0.02)
     m, c = cases.build("dam-break", t_end=0.2, **kw)
     a = Simulation(m, 0.2, 0.02, path=tmp_path / "A" / "d.h5", case="dam-break",
