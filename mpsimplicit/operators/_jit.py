@@ -285,45 +285,64 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
     ``phi_hat_i = phi_i``. Where ``det`` of the bracket falls below ``min_det`` (1 on the
     ideal lattice; a truncated neighbourhood at the free surface) ``L_i = I``. The
     distances are staged per row (module docstring), and both passes (the minimum, the
-    sums) read them."""
+    sums) read them. The sums accumulate in scalars, written once per row (as in
+    :func:`strain_rate`; the same bits as sums into per-row arrays)."""
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
-    # scratch per row, allocated once (an allocation per particle inside the parallel loop
-    # costs more than the arithmetic)
-    A = np.zeros((rows.size, d, d))
-    INV = np.zeros((rows.size, d, d))
-    G = np.zeros((rows.size, d))
-    E = np.zeros((rows.size, d))
     for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
+        a = np.empty((d, d))
+        inv = np.empty((d, d))
+        g = np.empty(d)
         for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
             i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
-            a = A[r]
-            inv = INV[r]
-            g = G[r]
-            e = E[r]
             ref = phi[i]
             if use_min:
                 for q in range(m):
                     j = indices[lo + q]
                     if phi[j] < ref and r2s[q] < re2:
                         ref = phi[j]
+            a00 = a01 = a02 = a10 = a11 = a12 = a20 = a21 = a22 = 0.0
+            g0 = g1 = g2 = 0.0
             for q in range(m):
                 r2 = r2s[q]
                 if r2 >= re2:
                     continue
                 j = indices[lo + q]
                 f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-                for k in range(d):
-                    e[k] = disp(x, i, j, k, period)
-                for k in range(d):
-                    g[k] += (phi[j] - ref) * f * e[k]
-                    for l in range(d):
-                        a[k, l] += f * e[k] * e[l]
-            for k in range(d):
-                for l in range(d):
-                    a[k, l] *= coef
+                e0, e1, e2 = disp_vector(x, i, j, period)
+                dp = (phi[j] - ref) * f
+                fe0 = f * e0
+                fe1 = f * e1
+                g0 += dp * e0
+                g1 += dp * e1
+                a00 += fe0 * e0
+                a01 += fe0 * e1
+                a10 += fe1 * e0
+                a11 += fe1 * e1
+                if d == 3:
+                    fe2 = f * e2
+                    g2 += dp * e2
+                    a02 += fe0 * e2
+                    a12 += fe1 * e2
+                    a20 += fe2 * e0
+                    a21 += fe2 * e1
+                    a22 += fe2 * e2
+            a[0, 0] = a00 * coef
+            a[0, 1] = a01 * coef
+            a[1, 0] = a10 * coef
+            a[1, 1] = a11 * coef
+            g[0] = g0
+            g[1] = g1
+            if d == 3:
+                a[0, 2] = a02 * coef
+                a[1, 2] = a12 * coef
+                a[2, 0] = a20 * coef
+                a[2, 1] = a21 * coef
+                a[2, 2] = a22 * coef
+                g[2] = g2
+            inv[:, :] = 0.0
             det = _invert_small(a, inv, d)
             if det < min_det:
                 for k in range(d):
@@ -340,38 +359,78 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
 def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out, scratch):
     """``|S| = sqrt(2 S:S)``, ``S = (grad u + grad u^T)/2`` from the corrected gradient of
     each velocity component (``L_i = I`` where ``det < min_det``), for the SPS model. The
-    distances are staged per row (module docstring)."""
+    distances are staged per row (module docstring).
+
+    The moment matrix and the velocity gradient accumulate in scalars over a row's pairs
+    and are written once per row (the same products in the same order as sums into
+    arrays, so the same bits in 2D, 3D and periodic): 40k dam break, best of 20 calls,
+    10.0 -> 4.4 ms."""
     d = x.shape[1]
     re2 = re * re
     rmin2 = (R_GUARD * re) ** 2
-    A = np.zeros((rows.size, d, d))
-    INV = np.zeros((rows.size, d, d))
-    G = np.zeros((rows.size, d, d))
-    E = np.zeros((rows.size, d))
     for ch in prange(n_chunks(rows.size)):
         r2s = scratch[ch]
+        a = np.empty((d, d))
+        inv = np.empty((d, d))
+        g = np.empty((d, d))                # g[c, k] = sum (u_jc - u_ic) f e_k
         for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
             i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
-            a = A[r]
-            inv = INV[r]
-            g = G[r]                   # g[c, k] = sum (u_jc - u_ic) f e_k
-            e = E[r]
+            a00 = a01 = a02 = a10 = a11 = a12 = a20 = a21 = a22 = 0.0
+            g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+            u0, u1 = u[i, 0], u[i, 1]
+            u2 = u[i, 2] if d == 3 else 0.0
             for q in range(m):
                 r2 = r2s[q]
                 if r2 >= re2:
                     continue
                 j = indices[lo + q]
                 f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-                for k in range(d):
-                    e[k] = disp(x, i, j, k, period)
-                for k in range(d):
-                    for l in range(d):
-                        a[k, l] += f * e[k] * e[l]
-                    for c in range(d):
-                        g[c, k] += (u[j, c] - u[i, c]) * f * e[k]
-            for k in range(d):
-                for l in range(d):
-                    a[k, l] *= coef
+                e0, e1, e2 = disp_vector(x, i, j, period)
+                fe0 = f * e0
+                fe1 = f * e1
+                a00 += fe0 * e0
+                a01 += fe0 * e1
+                a10 += fe1 * e0
+                a11 += fe1 * e1
+                d0 = (u[j, 0] - u0) * f
+                d1 = (u[j, 1] - u1) * f
+                g00 += d0 * e0
+                g10 += d1 * e0
+                g01 += d0 * e1
+                g11 += d1 * e1
+                if d == 3:
+                    fe2 = f * e2
+                    a02 += fe0 * e2
+                    a12 += fe1 * e2
+                    a20 += fe2 * e0
+                    a21 += fe2 * e1
+                    a22 += fe2 * e2
+                    d2 = (u[j, 2] - u2) * f
+                    g20 += d2 * e0
+                    g21 += d2 * e1
+                    g02 += d0 * e2
+                    g12 += d1 * e2
+                    g22 += d2 * e2
+            a[0, 0] = a00 * coef
+            a[0, 1] = a01 * coef
+            a[1, 0] = a10 * coef
+            a[1, 1] = a11 * coef
+            g[0, 0] = g00
+            g[0, 1] = g01
+            g[1, 0] = g10
+            g[1, 1] = g11
+            if d == 3:
+                a[0, 2] = a02 * coef
+                a[1, 2] = a12 * coef
+                a[2, 0] = a20 * coef
+                a[2, 1] = a21 * coef
+                a[2, 2] = a22 * coef
+                g[0, 2] = g02
+                g[1, 2] = g12
+                g[2, 0] = g20
+                g[2, 1] = g21
+                g[2, 2] = g22
+            inv[:, :] = 0.0                 # (a singular ``a`` leaves ``inv`` as it is)
             det = _invert_small(a, inv, d)
             if det < min_det:
                 for k in range(d):
