@@ -110,21 +110,27 @@ def test_variable_coefficient_laplacian():
     assert lap[i] == pytest.approx(ref, rel=1e-12)
 
 
-@pytest.mark.parametrize("jitter", [0.0, 0.2])
-def test_sps_viscosity_of_simple_shear(jitter):
-    """u = (G y, 0): |S| = G, so nu_t = (Cs l0)^2 G at interior particles (corrected
-    gradient: exact also on the jittered lattice)."""
+@pytest.mark.parametrize("dim,n,jitter", [(2, 16, 0.0), (2, 16, 0.2), (3, 10, 0.2)])
+def test_sps_viscosity_of_simple_shear(dim, n, jitter):
+    """u = (G y, 0[, 0]): |S| = G, so nu_t = (Cs l0)^2 G at interior particles (corrected
+    gradient: exact also on the jittered lattice); in 3D also for a shear in z,
+    u = (0, 0, G x)."""
     w = get_weight("koshizuka")
     l0, G, cs = 0.01, 3.7, 0.15
-    x = (jittered(2, 16, jitter) if jitter else lattice_points(2, 16)) * l0
-    c = lattice_constants(w, 3.0 * l0, l0, 2)
+    x = (jittered(dim, n, jitter) if jitter else lattice_points(dim, n)) * l0
+    c = lattice_constants(w, 3.0 * l0, l0, dim)
     g = ops.Geometry.of(x, neighbors_for(x, 3.0 * l0))
-    u = np.stack([G * x[:, 1], np.zeros(len(x))], axis=1)
     rows = interior(x, 4 * l0)
-    nu_t = turbulence.sps_viscosity(g, u, w, c, l0, cs, rows, np.zeros(len(x)))
-    assert np.max(np.abs(nu_t[rows] - (cs * l0) ** 2 * G)) < 1e-10 * (cs * l0) ** 2 * G
-    # rotation has no strain: u = (-W y, W x) gives nu_t = 0
-    rot = np.stack([-G * x[:, 1], G * x[:, 0]], axis=1)
+    zero = np.zeros(len(x))
+    shears = [[G * x[:, 1]] + [zero] * (dim - 1)]
+    if dim == 3:
+        shears.append([zero, zero, G * x[:, 0]])
+    for comps in shears:
+        nu_t = turbulence.sps_viscosity(g, np.stack(comps, axis=1), w, c, l0, cs, rows,
+                                        np.zeros(len(x)))
+        assert np.max(np.abs(nu_t[rows] - (cs * l0) ** 2 * G)) < 1e-10 * (cs * l0) ** 2 * G
+    # rotation has no strain: u = (-W y, W x[, 0]) gives nu_t = 0
+    rot = np.stack([-G * x[:, 1], G * x[:, 0]] + [zero] * (dim - 2), axis=1)
     nu_r = turbulence.sps_viscosity(g, rot, w, c, l0, cs, rows, np.zeros(len(x)))
     assert np.max(np.abs(nu_r[rows])) < 1e-10 * (cs * l0) ** 2 * G
 
