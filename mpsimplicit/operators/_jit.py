@@ -229,18 +229,25 @@ def gradient_symmetric(rows, x, phi, indptr, indices, period, re, wkind, coef, o
         r2s = scratch[ch]
         for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
             i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
-            for k in range(d):
-                out[i, k] = 0.0
+            # scalar sums, written once per row (the same bits as sums into ``out``)
+            g0 = 0.0
+            g1 = 0.0
+            g2 = 0.0
             for q in range(m):
                 r2 = r2s[q]
                 if r2 >= re2:
                     continue
                 j = indices[lo + q]
                 f = (phi[i] + phi[j]) * weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
-                for k in range(d):
-                    out[i, k] += f * disp(x, i, j, k, period)
-            for k in range(d):
-                out[i, k] *= coef
+                dx, dy, dz = disp_vector(x, i, j, period)
+                g0 += f * dx
+                g1 += f * dy
+                if d == 3:
+                    g2 += f * dz
+            out[i, 0] = g0 * coef
+            out[i, 1] = g1 * coef
+            if d == 3:
+                out[i, 2] = g2 * coef
 
 
 @njit(cache=True, inline="always")

@@ -2,7 +2,7 @@
 import numpy as np
 from numba import njit, prange
 
-from ..neighbors._jit import ROW_CHUNK, chunk_end, disp, n_chunks, staged_row
+from ..neighbors._jit import ROW_CHUNK, chunk_end, disp, disp_vector, n_chunks, staged_row
 from ..weights._jit import weight
 
 
@@ -242,14 +242,25 @@ def shift_displacement(rows, x, indptr, indices, period, re, wkind, coef, fixed,
             if fixed[r]:
                 continue
             i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
+            # scalar sums, written once per row (the same bits as sums into ``out``)
+            s0 = 0.0
+            s1 = 0.0
+            sz = 0.0
             for q in range(m):
                 r2 = r2s[q]
                 if r2 >= re2 or r2 == 0.0:
                     continue
                 j = indices[lo + q]
                 f = weight(np.sqrt(r2), re, wkind) / r2
-                for k in range(d):
-                    out[i, k] -= coef * f * disp(x, i, j, k, period)
+                dx, dy, dz = disp_vector(x, i, j, period)
+                s0 -= coef * f * dx
+                s1 -= coef * f * dy
+                if d == 3:
+                    sz -= coef * f * dz
+            out[i, 0] = s0
+            out[i, 1] = s1
+            if d == 3:
+                out[i, 2] = sz
             s2 = 0.0
             for k in range(d):
                 s2 += out[i, k] * out[i, k]
