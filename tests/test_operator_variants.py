@@ -35,20 +35,22 @@ def test_corrected_gradient_exact_for_linear_fields_on_jittered_lattice(dim, n, 
     assert np.max(np.abs(plain[rows] - a)) > 1e-2
 
 
-def test_symmetric_gradient_conserves_momentum_and_is_exact_on_lattice():
+@pytest.mark.parametrize("dim,n", [(2, 14), (3, 9)])
+def test_symmetric_gradient_conserves_momentum_and_is_exact_on_lattice(dim, n):
     w = get_weight("koshizuka")
-    x = jittered(2, 14)
-    c = lattice_constants(w, 3.0, 1.0, 2)
+    x = jittered(dim, n)
+    c = lattice_constants(w, 3.0, 1.0, dim)
     g = ops.Geometry.of(x, neighbors_for(x, 3.0))
     p = np.random.default_rng(2).random(len(x))
     grad = ops.gradient(g, p, w, c, variant="symmetric")
     assert np.abs(grad.sum(axis=0)).max() < 1e-12 * np.abs(grad).sum()   # pair forces cancel
-    xl = lattice_points(2, 15)
+    xl = lattice_points(dim, n + 1)
     gl = ops.Geometry.of(xl, neighbors_for(xl, 3.0))
     rows = interior(xl, 4)
-    lin = 1000.0 + 98.1 * (14 - xl[:, 1])
-    assert np.allclose(ops.gradient(gl, lin, w, c, variant="symmetric")[rows], [0.0, -98.1],
-                       atol=1e-10)
+    lin = 1000.0 + 98.1 * (n - xl[:, -1])
+    expect = [0.0] * (dim - 1) + [-98.1]
+    assert rows.size and np.allclose(ops.gradient(gl, lin, w, c, variant="symmetric")[rows],
+                                     expect, atol=1e-10)
 
 
 def test_printed_cmps_form_cancels_a_linear_gradient():

@@ -162,9 +162,11 @@ def test_log_law_needs_no_slip_walls():
         cases.build("hydrostatic", wall_friction="log_law", wall_velocity="zero")
 
 
-def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
-    """Fickian shifting: on a lattice, a particle pushed 0.2 l0 off its site is moved back
-    towards it (and its lattice neighbours barely move); surface-region particles stay."""
+@pytest.mark.parametrize("dim", [2, 3])
+def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface(dim):
+    """Fickian shifting: on a lattice, a particle pushed 0.2 l0 off its site (along the
+    last axis) is moved back towards it (and its lattice neighbours barely move);
+    surface-region particles stay."""
     import numpy as np
 
     from mpsimplicit import operators as ops
@@ -174,13 +176,13 @@ def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
     from mpsimplicit.weights import get_weight, lattice_constants
 
     l0 = 0.01
-    s = fluid_block([0.2, 0.2], l0)
+    s = fluid_block([0.2, 0.2] if dim == 2 else [0.1] * 3, l0)
     w = get_weight("koshizuka")
-    c = lattice_constants(w, 2.1 * l0, l0, 2)
-    centre = int(np.argmin(np.linalg.norm(s.x - 0.105, axis=1)))
+    c = lattice_constants(w, 2.1 * l0, l0, dim)
+    centre = int(np.argmin(np.linalg.norm(s.x - (0.105 if dim == 2 else 0.055), axis=1)))
     site = s.x[centre].copy()
-    s.x[centre, 0] += 0.2 * l0
-    nl = NeighborList(c.re, 0.0, np.zeros(2))
+    s.x[centre, dim - 1] += 0.2 * l0
+    nl = NeighborList(c.re, 0.0, np.zeros(dim))
     nl.build(s.x)
     g = ops.Geometry.of(s.x, nl)
     n = ops.number_density(g, w, c.re)
@@ -188,7 +190,7 @@ def test_shifting_moves_a_displaced_particle_back_and_spares_the_surface():
     dr = np.zeros_like(s.x)
     shifting.displacement(g, w, c, rows, n, 0.01, 0.98, l0, dr)
     moved = dr[centre]
-    assert moved[0] < 0 and abs(moved[1]) < 1e-12          # back towards its site
+    assert moved[-1] < 0 and np.abs(moved[:-1]).max() < 1e-12   # back towards its site
     assert np.linalg.norm(s.x[centre] + moved - site) < 0.2 * l0
     edge = n < 0.98 * c.n0                                  # the block's outer layers
     assert edge.any() and np.all(dr[edge] == 0.0)
