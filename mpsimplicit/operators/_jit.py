@@ -283,6 +283,46 @@ def _invert_small(a, inv, d):
     return det
 
 
+@njit(cache=True, inline="always")
+def _moment_add(mom, f, e0, e1, e2, d):
+    """``mom + f e (x) e``: the moment matrix ``sum_j f_j e_j (x) e_j`` of the corrected
+    operators, as the 9 scalars ``(a00, a01, a02, a10, a11, a12, a20, a21, a22)`` (row
+    major; the third row and column stay 0 in 2D), one pair added. Each entry is
+    ``(f e_k) e_l``, so ``a_kl`` and ``a_lk`` may differ in the last bit, as the sums
+    into an array did."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = mom
+    fe0 = f * e0
+    fe1 = f * e1
+    a00 += fe0 * e0
+    a01 += fe0 * e1
+    a10 += fe1 * e0
+    a11 += fe1 * e1
+    if d == 3:
+        fe2 = f * e2
+        a02 += fe0 * e2
+        a12 += fe1 * e2
+        a20 += fe2 * e0
+        a21 += fe2 * e1
+        a22 += fe2 * e2
+    return a00, a01, a02, a10, a11, a12, a20, a21, a22
+
+
+@njit(cache=True, inline="always")
+def _moment_store(a, mom, coef, d):
+    """``a = coef mom`` (:func:`_moment_add`'s scalars into the d x d array ``a``)."""
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = mom
+    a[0, 0] = a00 * coef
+    a[0, 1] = a01 * coef
+    a[1, 0] = a10 * coef
+    a[1, 1] = a11 * coef
+    if d == 3:
+        a[0, 2] = a02 * coef
+        a[1, 2] = a12 * coef
+        a[2, 0] = a20 * coef
+        a[2, 1] = a21 * coef
+        a[2, 2] = a22 * coef
+
+
 @njit(cache=True, parallel=True)
 def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, use_min,
                        min_det, out, scratch):
@@ -310,7 +350,7 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
                     j = indices[lo + q]
                     if phi[j] < ref and r2s[q] < re2:
                         ref = phi[j]
-            a00 = a01 = a02 = a10 = a11 = a12 = a20 = a21 = a22 = 0.0
+            mom = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             g0 = g1 = g2 = 0.0
             for q in range(m):
                 r2 = r2s[q]
@@ -320,34 +360,15 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
                 f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
                 e0, e1, e2 = disp_vector(x, i, j, period)
                 dp = (phi[j] - ref) * f
-                fe0 = f * e0
-                fe1 = f * e1
                 g0 += dp * e0
                 g1 += dp * e1
-                a00 += fe0 * e0
-                a01 += fe0 * e1
-                a10 += fe1 * e0
-                a11 += fe1 * e1
                 if d == 3:
-                    fe2 = f * e2
                     g2 += dp * e2
-                    a02 += fe0 * e2
-                    a12 += fe1 * e2
-                    a20 += fe2 * e0
-                    a21 += fe2 * e1
-                    a22 += fe2 * e2
-            a[0, 0] = a00 * coef
-            a[0, 1] = a01 * coef
-            a[1, 0] = a10 * coef
-            a[1, 1] = a11 * coef
+                mom = _moment_add(mom, f, e0, e1, e2, d)
+            _moment_store(a, mom, coef, d)
             g[0] = g0
             g[1] = g1
             if d == 3:
-                a[0, 2] = a02 * coef
-                a[1, 2] = a12 * coef
-                a[2, 0] = a20 * coef
-                a[2, 1] = a21 * coef
-                a[2, 2] = a22 * coef
                 g[2] = g2
             inv[:, :] = 0.0
             det = _invert_small(a, inv, d)
@@ -382,7 +403,7 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
         g = np.empty((d, d))                # g[c, k] = sum (u_jc - u_ic) f e_k
         for r in range(ch * ROW_CHUNK, chunk_end(ch, rows.size)):
             i, lo, m = staged_row(rows, r, x, indptr, indices, period, r2s)
-            a00 = a01 = a02 = a10 = a11 = a12 = a20 = a21 = a22 = 0.0
+            mom = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
             u0, u1 = u[i, 0], u[i, 1]
             u2 = u[i, 2] if d == 3 else 0.0
@@ -393,12 +414,7 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
                 j = indices[lo + q]
                 f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
                 e0, e1, e2 = disp_vector(x, i, j, period)
-                fe0 = f * e0
-                fe1 = f * e1
-                a00 += fe0 * e0
-                a01 += fe0 * e1
-                a10 += fe1 * e0
-                a11 += fe1 * e1
+                mom = _moment_add(mom, f, e0, e1, e2, d)
                 d0 = (u[j, 0] - u0) * f
                 d1 = (u[j, 1] - u1) * f
                 g00 += d0 * e0
@@ -406,32 +422,18 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
                 g01 += d0 * e1
                 g11 += d1 * e1
                 if d == 3:
-                    fe2 = f * e2
-                    a02 += fe0 * e2
-                    a12 += fe1 * e2
-                    a20 += fe2 * e0
-                    a21 += fe2 * e1
-                    a22 += fe2 * e2
                     d2 = (u[j, 2] - u2) * f
                     g20 += d2 * e0
                     g21 += d2 * e1
                     g02 += d0 * e2
                     g12 += d1 * e2
                     g22 += d2 * e2
-            a[0, 0] = a00 * coef
-            a[0, 1] = a01 * coef
-            a[1, 0] = a10 * coef
-            a[1, 1] = a11 * coef
+            _moment_store(a, mom, coef, d)
             g[0, 0] = g00
             g[0, 1] = g01
             g[1, 0] = g10
             g[1, 1] = g11
             if d == 3:
-                a[0, 2] = a02 * coef
-                a[1, 2] = a12 * coef
-                a[2, 0] = a20 * coef
-                a[2, 1] = a21 * coef
-                a[2, 2] = a22 * coef
                 g[0, 2] = g02
                 g[1, 2] = g12
                 g[2, 0] = g20
