@@ -20,8 +20,8 @@ from mpsimplicit.cases import flume as case
 from .common import Check, pyplot, run_case
 
 NAME = "flume"
-D = 0.25
-G = 9.81
+G = case.G
+D = 0.25                  # m, the seed's column depth (the case's default)
 T_SEED_CH6 = 2.0          # s, the seed's Chapter 6 comparison time
 SEED_CH6 = {"single-phase MPS": 0.124, "air-water MPS": 0.061}   # RRMSE, l0 = 0.025 m
 
@@ -29,7 +29,8 @@ SEED_CH6 = {"single-phase MPS": 0.124, "air-water MPS": 0.061}   # RRMSE, l0 = 0
 def history(results, t_from: float = 0.15):
     """``(t', RRMSE)`` of every frame from ``t_from`` seconds on."""
     times = results.times[results.times >= t_from]
-    rows = [case.compare(results, T=t * np.sqrt(G / D)) for t in times]
+    depth = results.config["water_depth"]
+    rows = [case.compare(results, T=t * np.sqrt(G / depth)) for t in times]
     return np.array([m["T"] for m in rows]), np.array([m["rrmse"] for m in rows])
 
 
