@@ -2,6 +2,11 @@
 
 Shows simulated time, percentage, steps per second (wall), the last time step, CG
 iterations and the estimated time left. ``verbose`` prints one line per step instead.
+
+The first step of a process compiles the Numba kernels unless they are cached (tens of
+seconds on a first run), so the rate and the time left are measured from the end of the
+first step on: counted from the start, a 0.05 s dam break once showed an ETA of 39
+minutes after its first step, and took 51 s.
 """
 from __future__ import annotations
 
@@ -34,7 +39,9 @@ class Progress:
         self.mode, self.every, self.width = mode, every, width
         self.t_start, self.t_end = t_start, t_end
         self.wall0 = self.last = time.perf_counter()
-        self.steps0 = None
+        # the first update (after the first step, which may compile) starts the clock of
+        # the rate and the time left: (wall, steps, t) then
+        self._base = None
         self._drawn = False
 
     def update(self, t: float, steps: int, dt: float, iterations: int, n: int,
@@ -42,8 +49,9 @@ class Progress:
         if self.mode == "quiet":
             return
         now = time.perf_counter()
-        if self.steps0 is None:
-            self.steps0 = steps - 1
+        first = self._base is None
+        if first:
+            self._base = (now, steps, t)
         if self.mode == "verbose":
             print(f"step {steps}: t = {t:.6g} s, dt = {dt:.3e} s, CG {iterations} it, "
                   f"{n} particles", file=self.stream, flush=True)
@@ -55,10 +63,17 @@ class Progress:
         elapsed = now - self.wall0
         span = self.t_end - self.t_start
         frac = min(max((t - self.t_start) / span, 0.0), 1.0) if span > 0 else 1.0
-        rate = (steps - self.steps0) / elapsed if elapsed > 0 else 0.0
-        eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+        wall1, steps1, t1 = self._base
+        since = now - wall1
+        if first or since <= 0 or t <= t1:
+            # only the first step is done: its time may be mostly compilation
+            speed = "first step" if first else "-- steps/s"
+            eta = float("nan")
+        else:
+            speed = f"{(steps - steps1) / since:.1f} steps/s"
+            eta = since * max(self.t_end - t, 0.0) / (t - t1)
         text = (f"t = {t:.4f}/{self.t_end:g} s {100 * frac:5.1f}%  step {steps}  "
-                f"{rate:.1f} steps/s  dt {dt:.2e} s  CG {iterations}  "
+                f"{speed}  dt {dt:.2e} s  CG {iterations}  "
                 f"elapsed {_clock(elapsed)}  ETA {_clock(eta)}")
         if self.mode == "bar":
             k = int(round(frac * self.width))
@@ -67,6 +82,13 @@ class Progress:
             self._drawn = True
         else:
             print(text, file=self.stream, flush=True)
+
+    def note(self, text: str):
+        """Print ``text`` on a line of its own (not in quiet mode)."""
+        if self.mode == "quiet":
+            return
+        self.close()
+        print(text, file=self.stream, flush=True)
 
     def close(self):
         if self._drawn:

@@ -19,6 +19,7 @@ from .model import BlowUpError, Model
 from .parameters import ConfigError
 from .particles import ParticleState
 from .probes import Probes
+from .jit_cache import kernels_cached
 from .progress import Progress
 
 
@@ -185,6 +186,9 @@ class Simulation:
         mode = self.progress if isinstance(self.progress, str) else (
             None if self.progress else "quiet")
         bar = Progress(self.time, self.t_end, mode, every=self.progress_every)
+        if kernels_cached() is False:
+            bar.note("compiling the numerical kernels: a first run takes 30-60 s longer "
+                     "(two cores); later runs load them from Numba's cache")
         status = "finished"
         t0 = time.perf_counter()
         handlers = self._catch_signals()

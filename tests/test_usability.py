@@ -1,4 +1,5 @@
 """Case files, probes, XDMF, progress, plots, checkpoint/restart and crash safety (#6)."""
+import copy
 import io
 import os
 import signal
@@ -224,16 +225,52 @@ def test_xdmf_valid_and_points_at_datasets(tmp_path):
 def test_progress_modes():
     out = io.StringIO()
     bar = Progress(0.0, 1.0, "bar", stream=out)
+    bar.update(0.001, 1, 1e-3, 12, 100, force=True)
+    time.sleep(0.01)
     bar.update(0.5, 10, 1e-3, 12, 100, force=True)
     bar.close()
     text = out.getvalue()
-    assert text.startswith("\r[") and "50.0%" in text and "steps/s" in text and "ETA" in text
+    assert text.startswith("\r[") and "first step" in text
+    assert "50.0%" in text and "steps/s" in text and "ETA" in text
     out = io.StringIO()
     Progress(0.0, 1.0, "verbose", stream=out).update(0.1, 3, 1e-3, 9, 100)
     assert "step 3" in out.getvalue() and "CG 9 it" in out.getvalue()
     out = io.StringIO()
     Progress(0.0, 1.0, "quiet", stream=out).update(0.1, 3, 1e-3, 9, 100, force=True)
     assert out.getvalue() == ""
+
+
+def test_progress_rate_and_eta_leave_out_the_first_step(monkeypatch):
+    """The first step may be mostly Numba compilation: the time left is extrapolated from
+    the steps after it. 50 s for a first step of 0.01 s, then 0.49 s in 10 s: 0.5 s are
+    left, about 10 s (counted from the start it would say 60 s)."""
+    import mpsimplicit.progress as progress
+
+    clock = iter([0.0, 50.0, 60.0])
+    monkeypatch.setattr(progress.time, "perf_counter", lambda: next(clock))
+    out = io.StringIO()
+    bar = Progress(0.0, 1.0, "lines", stream=out, every=0.0)
+    bar.update(0.01, 1, 0.01, 12, 100)
+    first = out.getvalue()
+    assert "first step" in first and "ETA --:--" in first and "elapsed 00:50" in first
+    bar.update(0.5, 50, 0.01, 12, 100)
+    second = out.getvalue()[len(first):]
+    assert "4.9 steps/s" in second and "ETA 00:10" in second and "elapsed 01:00" in second
+
+
+def test_cold_cache_note(tmp_path, monkeypatch):
+    """A run whose kernels are not cached says why its first step takes long."""
+    import mpsimplicit.simulation as simulation
+    from mpsimplicit.jit_cache import kernels_cached
+
+    assert kernels_cached() in (True, False, None)
+    model, _ = cases.build("hydrostatic", l0=0.03)
+    for cached, expect in ((False, True), (True, False), (None, False)):
+        monkeypatch.setattr(simulation, "kernels_cached", lambda: cached)
+        out = io.StringIO()
+        monkeypatch.setattr(sys, "stderr", out)
+        Simulation(copy.deepcopy(model), 0.002, 0.001, progress="lines").run()
+        assert ("compiling the numerical kernels" in out.getvalue()) is expect
 
 
 def test_run_log_written(tmp_path):

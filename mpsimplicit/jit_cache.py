@@ -1,0 +1,22 @@
+"""Whether Numba's on-disk cache holds the package's kernels.
+
+Every kernel is compiled with ``cache=True``: the first run compiles them (tens of seconds
+on two cores) and writes the machine code beside the installed package; later runs load
+it in under a second. :func:`kernels_cached` tells the two apart before the first step,
+so a run can say why that step takes long.
+"""
+from __future__ import annotations
+
+
+def kernels_cached() -> bool | None:
+    """True if the neighbour search's cache index is present and current for its source
+    (the kernels are then most likely all cached), False if not, None if Numba's cache
+    cannot be inspected. The search runs in every case and every pressure model. This
+    reads Numba's cache internals, so any failure gives None rather than an error."""
+    try:
+        from .neighbors import _jit
+
+        index = _jit.fill_pairs_capped._cache._cache_file._load_index()
+        return bool(index)
+    except Exception:       # noqa: BLE001 - internals of another package: never fail a run
+        return None
