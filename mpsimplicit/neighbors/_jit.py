@@ -251,80 +251,102 @@ def _sort_row(row):
             return
 
 
-@njit(cache=True, parallel=True)
 def fill_pairs_capped(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts,
                       xs, r2):
     """One pass: the neighbours of ``i`` go to ``buf[i, :]`` (capacity
     ``buf.shape[1] - 1``: the last column takes the stores past it); ``counts[i]`` is the
     true count, larger than the capacity on overflow (caller regrows). Rows come out
-    sorted.
+    sorted. ``xs`` and ``r2`` serve the 2D search (:func:`fill_pairs_2d`); 3D walks the
+    ``(2s+1)^3`` cells one by one (:func:`fill_pairs_3d`).
 
-    2D: cells are numbered ``gx * ny + gy``, so the ``2s+1`` cells of one cell column
-    around a particle's (``s`` from ``offsets``) are one contiguous range of the cell-sorted
-    particles, whose coordinates ``xs`` (:func:`sorted_coordinates`) are read as vectors
-    (:func:`_take_range`); a periodic ``y`` axis splits a range at the period's seam. The
-    particles go in chunks of :data:`CHUNK`, each with its scratch row ``r2[chunk]``. At
-    43k particles (40k dam break), against the earlier kernel that took the candidates one
-    at a time through ``order`` with a branch on each: 30-33 ms -> 16-21 ms, the same list.
-    3D walks the ``(2s+1)^3`` cells one by one."""
-    n, d = x.shape
+    Two compiled kernels, not one with a branch on the dimension: a kernel compiles both
+    branches of such a test, and a run needs one. The first list build of a process with
+    an empty cache (2D, 40k positions, three interleaved pairs of processes): 10.6-11.5 s
+    with one kernel, 8.0-9.4 s with two; the build itself 9.8-10.1 against 9.7-10.3 ms
+    (best of 40), the same list. (Taking :func:`_take_range` out of line as well saved
+    another 1.5 s of compilation but made the build 10% slower: not done.)"""
+    if x.shape[1] == 2:
+        fill_pairs_2d(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts,
+                      xs, r2)
+    else:
+        fill_pairs_3d(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts)
+
+
+@njit(cache=True, parallel=True)
+def fill_pairs_2d(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts,
+                  xs, r2):
+    """The 2D search of :func:`fill_pairs_capped`. Cells are numbered ``gx * ny + gy``, so
+    the ``2s+1`` cells of one cell column around a particle's (``s`` from ``offsets``) are
+    one contiguous range of the cell-sorted particles, whose coordinates ``xs``
+    (:func:`sorted_coordinates`) are read as vectors (:func:`_take_range`); a periodic
+    ``y`` axis splits a range at the period's seam. The particles go in chunks of
+    :data:`CHUNK`, each with its scratch row ``r2[chunk]``. At 43k particles (40k dam
+    break), against the earlier kernel that took the candidates one at a time through
+    ``order`` with a branch on each: 30-33 ms -> 16-21 ms, the same list."""
+    n = x.shape[0]
     cap = buf.shape[1] - 1
     reach = -offsets[0, 0]
-    if d == 2:
-        nx = ncell[0]
-        ny = ncell[1]
-        wrap_y = period[1] > 0.0
-        xs0 = xs[0]
-        xs1 = xs[1]
-        for ch in prange(r2.shape[0]):
-            scratch = r2[ch]
-            for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
-                row = buf[i]
-                c = 0
-                cx = cell_of[i] // ny
-                cy = cell_of[i] - cx * ny
-                xi0 = x[i, 0]
-                xi1 = x[i, 1]
-                for ox in range(-reach, reach + 1):
-                    gx = _wrap(cx + ox, nx, period[0])
-                    if gx < 0:
-                        continue
-                    col = gx * ny
-                    lo = cy - reach
-                    hi = cy + reach
-                    if wrap_y and lo < 0:
-                        c = _take_range(i, start[col + lo + ny], start[col + ny], xi0, xi1,
-                                        xs0, xs1, order, period, cutoff2, scratch,
-                                        row, cap, c)
-                        lo = 0
-                    if wrap_y and hi >= ny:
-                        c = _take_range(i, start[col], start[col + hi - ny + 1], xi0, xi1,
-                                        xs0, xs1, order, period, cutoff2, scratch,
-                                        row, cap, c)
-                        hi = ny - 1
-                    lo = max(lo, 0)
-                    hi = min(hi, ny - 1)
-                    c = _take_range(i, start[col + lo], start[col + hi + 1], xi0, xi1,
-                                    xs0, xs1, order, period, cutoff2, scratch, row, cap, c)
-                counts[i] = c
-                if c <= cap:
-                    _sort_row(row[:c])
-    else:
-        for i in prange(n):
+    nx = ncell[0]
+    ny = ncell[1]
+    wrap_y = period[1] > 0.0
+    xs0 = xs[0]
+    xs1 = xs[1]
+    for ch in prange(r2.shape[0]):
+        scratch = r2[ch]
+        for i in range(ch * CHUNK, min(n, (ch + 1) * CHUNK)):
+            row = buf[i]
             c = 0
-            for o in range(offsets.shape[0]):
-                nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
-                if nc < 0:
+            cx = cell_of[i] // ny
+            cy = cell_of[i] - cx * ny
+            xi0 = x[i, 0]
+            xi1 = x[i, 1]
+            for ox in range(-reach, reach + 1):
+                gx = _wrap(cx + ox, nx, period[0])
+                if gx < 0:
                     continue
-                for q in range(start[nc], start[nc + 1]):
-                    j = order[q]
-                    if j != i and dist2(x, i, j, period) < cutoff2:
-                        if c < cap:
-                            buf[i, c] = j
-                        c += 1
+                col = gx * ny
+                lo = cy - reach
+                hi = cy + reach
+                if wrap_y and lo < 0:
+                    c = _take_range(i, start[col + lo + ny], start[col + ny], xi0, xi1,
+                                    xs0, xs1, order, period, cutoff2, scratch,
+                                    row, cap, c)
+                    lo = 0
+                if wrap_y and hi >= ny:
+                    c = _take_range(i, start[col], start[col + hi - ny + 1], xi0, xi1,
+                                    xs0, xs1, order, period, cutoff2, scratch,
+                                    row, cap, c)
+                    hi = ny - 1
+                lo = max(lo, 0)
+                hi = min(hi, ny - 1)
+                c = _take_range(i, start[col + lo], start[col + hi + 1], xi0, xi1,
+                                xs0, xs1, order, period, cutoff2, scratch, row, cap, c)
             counts[i] = c
             if c <= cap:
-                _sort_row(buf[i, :c])
+                _sort_row(row[:c])
+
+
+@njit(cache=True, parallel=True)
+def fill_pairs_3d(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf, counts):
+    """The 3D search of :func:`fill_pairs_capped`: the ``(2s+1)^3`` cells around each
+    particle's, one by one."""
+    n, d = x.shape
+    cap = buf.shape[1] - 1
+    for i in prange(n):
+        c = 0
+        for o in range(offsets.shape[0]):
+            nc = _neighbor_cell(cell_of[i], offsets[o], ncell, period, d)
+            if nc < 0:
+                continue
+            for q in range(start[nc], start[nc + 1]):
+                j = order[q]
+                if j != i and dist2(x, i, j, period) < cutoff2:
+                    if c < cap:
+                        buf[i, c] = j
+                    c += 1
+        counts[i] = c
+        if c <= cap:
+            _sort_row(buf[i, :c])
 
 
 @njit(cache=True, parallel=True)
