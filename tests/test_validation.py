@@ -50,6 +50,28 @@ def test_chanson_reference():
     assert chanson(0.5, t, D, 0.01) > chanson(0.5, t, D, 0.0)
 
 
+def test_front_speed_and_lead():
+    """The shift-free front diagnostics: a front that starts 0.25 later at the same speed
+    leads by 0.25 at every position (spread 0, speed ratio 1); a faster one leads more and
+    more (spread > 0). A front that falls back does not arrive twice."""
+    from validation.dam_break import arrival, front_speed
+
+    T = np.linspace(0.0, 3.0, 301)
+    front = lambda t0, c: np.where(T > t0, 1.0 + c * (T - t0), 1.0)  # noqa: E731
+    sim, ref = front(0.2, 1.3), front(0.45, 1.3)
+    assert front_speed(T, sim) == pytest.approx(1.3, rel=1e-12)
+    assert front_speed(T, sim) / front_speed(T, ref) == pytest.approx(1.0, rel=1e-12)
+    lead = arrival(T, ref) - arrival(T, sim)
+    assert lead == pytest.approx(np.full(lead.size, 0.25), abs=1e-9)
+    fast = arrival(T, ref) - arrival(T, front(0.45, 1.5))
+    assert np.all(np.diff(fast) > 0.0) and fast[0] > 0.0
+    wobble = front(0.2, 1.3)
+    wobble[150] = 1.0                   # a sample that falls back
+    assert arrival(T, wobble) == pytest.approx(arrival(T, sim))
+    with pytest.raises(ValueError, match="reached only"):
+        arrival(T, np.minimum(sim, 3.0))
+
+
 def test_scheme_study_specs_and_roughness():
     """``python -m validation.schemes``: a bare name is a preset, ``name:k=v`` sets
     parameters; the probe roughness of a straight line is zero and of a sawtooth its

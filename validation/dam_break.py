@@ -10,6 +10,13 @@ shift. The front is also compared, for information, with the original MPS comput
 Koshizuka & Oka (1996) (a numerical result, not a measurement: it scores 0.127 against
 Martin & Moyce on the same measure).
 
+Two shift-free diagnostics of the front against Martin & Moyce, reported, not asserted:
+its speed ``dZ/dT`` (least-squares slope over ``SPEED_WINDOW``) as a ratio to theirs, and
+its lead, how much earlier in ``T`` it reaches the positions ``LEAD_LEVELS`` (the mean
+over them). A front that leads by the same ``T`` at every position, at the measured speed,
+was held back at the start of the experiment only; one that runs faster leads more and
+more. Nothing is shifted: both are read off the series as computed.
+
 Time-step study (full suite, implicit): the finest resolution is run again at
 ``cfl = TIMESTEP_CFL`` (half the default Courant number) and its front and height are
 reported beside the default run, not asserted: the thresholds are asserted on the runs with
@@ -29,6 +36,11 @@ NAME = "dam-break"
 A, G = 0.146, 9.81
 T_MAX, TAU_MAX = 3.0, 3.0
 TIMESTEP_CFL = 0.1
+#: T range of the front-speed fit: past the start (T ~ 1), before the front meets the
+#: far wall (Z = 4, near T = 2.95)
+SPEED_WINDOW = (1.0, 2.8)
+#: front positions Z at which the lead in T is read
+LEAD_LEVELS = (1.5, 2.0, 2.5, 3.0, 3.5)
 
 
 def on_reference(ref, t, v, t_max):
@@ -36,6 +48,31 @@ def on_reference(ref, t, v, t_max):
     run's end): ``(simulated, reference)`` values, interpolated in time, never shifted."""
     sel = ref[:, 0] <= min(t_max, t.max())
     return np.interp(ref[sel, 0], t, v), ref[sel, 1]
+
+
+def front_speed(T, Z, window=SPEED_WINDOW):
+    """Least-squares slope ``dZ/dT`` of the samples with ``window[0] <= T <= window[1]``."""
+    sel = (T >= window[0]) & (T <= window[1])
+    if sel.sum() < 2:
+        raise ValueError(f"fewer than 2 front samples in {window[0]} <= T <= {window[1]}")
+    return float(np.polyfit(T[sel], Z[sel], 1)[0])
+
+
+def arrival(T, Z, levels=LEAD_LEVELS):
+    """First ``T`` at which the front reaches each of ``levels`` (linear between samples;
+    the running maximum of ``Z``, so a front that falls back does not arrive twice)."""
+    Zm = np.maximum.accumulate(np.asarray(Z, float))
+    if Zm[-1] < max(levels):
+        raise ValueError(f"the front reached only Z = {Zm[-1]:.3g} < {max(levels)}")
+    out = []
+    for z in levels:
+        k = int(np.argmax(Zm >= z))
+        if k == 0:
+            out.append(float(T[0]))
+            continue
+        f = (z - Zm[k - 1]) / (Zm[k] - Zm[k - 1])
+        out.append(float(T[k - 1] + f * (T[k] - T[k - 1])))
+    return np.array(out)
 
 
 def height_series(res):
@@ -84,6 +121,15 @@ def run(out, quick=False, variants=("implicit",)):
                                 t_ is not None and asserts))
             checks.append(Check(NAME, variant, lab, key.replace("rrmse", "max_rel_error"),
                                 float(np.max(np.abs(sim - obs) / obs)), None, False))
+        # shift-free diagnostics of the front (module docstring), reported only
+        checks.append(Check(NAME, variant, lab, "front_speed_ratio_martin_moyce",
+                            front_speed(T, Z) / front_speed(mm_front[:, 0], mm_front[:, 1]),
+                            None, False))
+        lead = arrival(mm_front[:, 0], mm_front[:, 1]) - arrival(T, Z)
+        checks.append(Check(NAME, variant, lab, "front_lead_T_martin_moyce",
+                            float(np.mean(lead)), None, False))
+        checks.append(Check(NAME, variant, lab, "front_lead_T_spread_martin_moyce",
+                            float(np.max(lead) - np.min(lead)), None, False))
         sim, obs = on_reference(mm_height, tau, Hh, TAU_MAX)
         t_ = (0.08 if quick else 0.05) if finest else None
         checks.append(Check(NAME, variant, lab, "height_rrmse_martin_moyce",

@@ -10,7 +10,8 @@ docs/operators.md, so that its tables can be regenerated:
   height RRMSE (the validation suite's measures, validation/dam_break.py) and the roughness
   of a wall pressure probe (downstream wall, 0.1 L above the bed, sampled every step):
   RMS of ``p`` minus its centred 20 ms moving average over 0.3-0.6 s, after the impact
-  (the run goes on to 0.6 s for it);
+  (the run goes on to 0.6 s for it); and the front's shift-free diagnostics of
+  validation/dam_break.py (its speed as a ratio to Martin & Moyce's, its lead in T);
 - ``sloshing``: the same dam break at ``L/l0 = N`` run on to 2 s, through the impact, the
   plunging jet and the sloshing after it, where particles cluster: the nearest-neighbour
   distance of the interior fluid particles (those with a full lattice count of neighbours
@@ -37,7 +38,8 @@ from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID
 
 from .common import rrmse, run_case
-from .dam_break import A, G, T_MAX, TAU_MAX, height_series, on_reference
+from .dam_break import (A, G, T_MAX, TAU_MAX, arrival, front_speed, height_series,
+                        on_reference)
 
 RHO = 1000.0
 TANK_H = 0.3
@@ -101,8 +103,13 @@ def dam_break(out: Path, overrides: dict, n: int) -> dict:
     front = rrmse(*on_reference(mm_front, T, Z, T_MAX))
     front_mps = rrmse(*on_reference(mps_front, T, Z, T_MAX))
     height = rrmse(*on_reference(mm_height, tau, Hh, TAU_MAX))
+    lead = arrival(mm_front[:, 0], mm_front[:, 1]) - arrival(T, Z)
     pt, pp = res.probes["time"], res.probes["pressure"][:, 0]
     return {"front_rrmse": front, "height_rrmse": height, "front_rrmse_ko_mps": front_mps,
+            "front_speed_ratio": front_speed(T, Z) / front_speed(mm_front[:, 0],
+                                                                 mm_front[:, 1]),
+            "front_lead_T": float(np.mean(lead)),
+            "front_lead_T_spread": float(np.max(lead) - np.min(lead)),
             "probe_roughness_pa": moving_average_rms(pt, pp, 0.02, 0.3, t_end),
             "probe_mean_pa": float(np.nanmean(pp[(pt >= 0.3)])),
             "wall_s": wall, "steps": steps, "t_end": float(res.times[-1])}
@@ -176,7 +183,8 @@ def main(argv=None) -> int:
             print(json.dumps(m), flush=True)
     for r in rows:
         keys = [k for k in ("noise_mean", "noise_max", "front_rrmse", "height_rrmse",
-                            "front_rrmse_ko_mps", "nn_std_1s", "nn_min_1s", "nn_std_2s",
+                            "front_rrmse_ko_mps", "front_speed_ratio", "front_lead_T",
+                            "nn_std_1s", "nn_min_1s", "nn_std_2s",
                             "nn_min_2s", "n_spread_2s",
                             "probe_roughness_pa", "error") if k in r]
         print(r["name"], r["case"], r.get("n", ""),
