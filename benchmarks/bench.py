@@ -143,15 +143,24 @@ def accuracy(case: str, res) -> dict:
     import numpy as np
 
     if case == "dam-break":
-        from mpsimplicit.cases.dam_break import front_series, load_reference
+        from mpsimplicit.cases.dam_break import (arrival, front_series, front_speed,
+                                                 load_reference)
 
         T, Z = front_series(res)
         ref = load_reference("martin_moyce_1952_n2_2_front.csv")
         sel = ref[:, 0] <= min(3.0, T.max())
         sim = np.interp(ref[sel, 0], T, Z)
         err = float(np.sqrt(np.sum((sim - ref[sel, 1]) ** 2) / np.sum(ref[sel, 1] ** 2)))
-        return {"front_rrmse_martin_moyce": err, "front_threshold": 0.10,
-                "front_T_max": float(min(3.0, T.max()))}
+        row = {"front_rrmse_martin_moyce": err, "front_threshold": 0.10,
+               "front_T_max": float(min(3.0, T.max()))}
+        try:        # the shift-free measures of validation/dam_break.py, where they apply
+            row["front_speed_ratio_martin_moyce"] = (front_speed(T, Z)
+                                                     / front_speed(ref[:, 0], ref[:, 1]))
+            row["front_lead_T_martin_moyce"] = float(np.mean(arrival(ref[:, 0], ref[:, 1])
+                                                             - arrival(T, Z)))
+        except ValueError:          # a run too short to reach the positions
+            pass
+        return row
     if case == "flume":
         from mpsimplicit.cases import flume
 
@@ -215,7 +224,8 @@ def main(argv=None):
         phases = ", ".join(f"{k} {1000 * v / r['steps']:.1f}"
                            for k, v in r["phases_s"].items())
         extra = "".join(f", {k} {r[k]:.4g}" for k in
-                        ("front_rrmse_martin_moyce", "surface_rrmse_ritter_chanson")
+                        ("front_rrmse_martin_moyce", "front_speed_ratio_martin_moyce",
+                         "front_lead_T_martin_moyce", "surface_rrmse_ritter_chanson")
                         if k in r)
         print(f"{name} [{variant}]: {r['n_particles']} particles, {r['steps']} steps, "
               f"{r['wall_s']:.1f} s wall, {r['ms_per_step']:.1f} ms/step, "

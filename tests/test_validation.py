@@ -54,7 +54,7 @@ def test_front_speed_and_lead():
     """The shift-free front diagnostics: a front that starts 0.25 later at the same speed
     leads by 0.25 at every position (spread 0, speed ratio 1); a faster one leads more and
     more (spread > 0). A front that falls back does not arrive twice."""
-    from validation.dam_break import arrival, front_speed
+    from mpsimplicit.cases.dam_break import arrival, front_speed
 
     T = np.linspace(0.0, 3.0, 301)
     front = lambda t0, c: np.where(T > t0, 1.0 + c * (T - t0), 1.0)  # noqa: E731

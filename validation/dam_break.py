@@ -11,8 +11,9 @@ Koshizuka & Oka (1996) (a numerical result, not a measurement: it scores 0.127 a
 Martin & Moyce on the same measure).
 
 Two shift-free diagnostics of the front against Martin & Moyce, reported, not asserted:
-its speed ``dZ/dT`` (least-squares slope over ``SPEED_WINDOW``) as a ratio to theirs, and
-its lead, how much earlier in ``T`` it reaches the positions ``LEAD_LEVELS`` (the mean
+its speed ``dZ/dT`` (least-squares slope over the case module's ``SPEED_WINDOW``,
+``mpsimplicit.cases.dam_break``) as a ratio to theirs, and its lead, how much earlier in
+``T`` it reaches the positions ``LEAD_LEVELS`` (the mean
 over them). A front that leads by the same ``T`` at every position, at the measured speed,
 was held back at the start of the experiment only; one that runs faster leads more and
 more. Nothing is shifted: both are read off the series as computed.
@@ -27,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpsimplicit.cases.dam_break import front_series, load_reference
+from mpsimplicit.cases.dam_break import arrival, front_series, front_speed, load_reference
 from mpsimplicit.probes import Probes
 
 from .common import Check, max_error, pyplot, rrmse, run_case
@@ -36,11 +37,6 @@ NAME = "dam-break"
 A, G = 0.146, 9.81
 T_MAX, TAU_MAX = 3.0, 3.0
 TIMESTEP_CFL = 0.1
-#: T range of the front-speed fit: past the start (T ~ 1), before the front meets the
-#: far wall (Z = 4, near T = 2.95)
-SPEED_WINDOW = (1.0, 2.8)
-#: front positions Z at which the lead in T is read
-LEAD_LEVELS = (1.5, 2.0, 2.5, 3.0, 3.5)
 
 
 def on_reference(ref, t, v, t_max):
@@ -48,31 +44,6 @@ def on_reference(ref, t, v, t_max):
     run's end): ``(simulated, reference)`` values, interpolated in time, never shifted."""
     sel = ref[:, 0] <= min(t_max, t.max())
     return np.interp(ref[sel, 0], t, v), ref[sel, 1]
-
-
-def front_speed(T, Z, window=SPEED_WINDOW):
-    """Least-squares slope ``dZ/dT`` of the samples with ``window[0] <= T <= window[1]``."""
-    sel = (T >= window[0]) & (T <= window[1])
-    if sel.sum() < 2:
-        raise ValueError(f"fewer than 2 front samples in {window[0]} <= T <= {window[1]}")
-    return float(np.polyfit(T[sel], Z[sel], 1)[0])
-
-
-def arrival(T, Z, levels=LEAD_LEVELS):
-    """First ``T`` at which the front reaches each of ``levels`` (linear between samples;
-    the running maximum of ``Z``, so a front that falls back does not arrive twice)."""
-    Zm = np.maximum.accumulate(np.asarray(Z, float))
-    if Zm[-1] < max(levels):
-        raise ValueError(f"the front reached only Z = {Zm[-1]:.3g} < {max(levels)}")
-    out = []
-    for z in levels:
-        k = int(np.argmax(Zm >= z))
-        if k == 0:
-            out.append(float(T[0]))
-            continue
-        f = (z - Zm[k - 1]) / (Zm[k] - Zm[k - 1])
-        out.append(float(T[k - 1] + f * (T[k] - T[k - 1])))
-    return np.array(out)
 
 
 def height_series(res):
@@ -142,18 +113,25 @@ def run(out, quick=False, variants=("implicit",)):
 
 def _plot(out, curves, mm_front, exp_front, mm_height, mps_front):
     plt = pyplot()
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(15, 4))
     a1.plot(mm_front[:, 0], mm_front[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
     a1.plot(exp_front[:, 0], exp_front[:, 1], "k^", ms=4, mfc="none",
             label="Koshizuka et al. 1995")
     a1.plot(mps_front[:, 0], mps_front[:, 1], "k:", lw=1,
             label="Koshizuka & Oka 1996 (MPS, numerical)")
     a2.plot(mm_height[:, 0], mm_height[:, 1], "ks", ms=4, label="Martin & Moyce 1952")
+    # the lead: how much earlier in T each front reaches Z than Martin & Moyce's
+    levels = np.linspace(1.2, 3.8, 27)
+    mm_arrival = arrival(mm_front[:, 0], mm_front[:, 1], levels)
+    a3.axhline(0.0, color="k", lw=0.8)
+    a3.plot(levels, mm_arrival - arrival(mps_front[:, 0], mps_front[:, 1], levels), "k:",
+            lw=1, label="Koshizuka & Oka 1996 (MPS, numerical)")
     for (variant, n, cfl), (T, Z, tau, Hh) in curves.items():
         ls = ":" if cfl is not None else ("-" if variant == "implicit" else "--")
         lab = f"{variant}, L/l0 = {n}" + ("" if cfl is None else f", cfl = {cfl:g}")
         a1.plot(T, Z, ls, label=lab)
         a2.plot(tau, Hh, ls, label=lab)
+        a3.plot(levels, mm_arrival - arrival(T, Z, levels), ls, label=lab)
     a1.set_xlim(0, 3.2)
     a1.set_ylim(1, 4.2)
     a1.set_xlabel("T = t sqrt(2g/a)")
@@ -161,10 +139,15 @@ def _plot(out, curves, mm_front, exp_front, mm_height, mps_front):
     a2.set_xlim(0, 3.2)
     a2.set_xlabel("tau = t sqrt(g/a)")
     a2.set_ylabel("H = eta / 2a")
+    a3.set_xlim(1.2, 3.8)
+    a3.set_xlabel("Z = z/a")
+    a3.set_ylabel("T(Martin & Moyce) - T(run) at the same Z")
     a1.legend(fontsize=7)
     a2.legend(fontsize=7)
+    a3.legend(fontsize=7)
     a1.set_title("surge front")
     a2.set_title("residual column height")
+    a3.set_title("front lead over Martin & Moyce (no shift)")
     fig.tight_layout()
     fig.savefig(out / "dam_break_front_height.png", dpi=110)
     plt.close(fig)

@@ -74,6 +74,38 @@ def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:
     return float(xf[ok, 0].max()) if ok.any() else float("nan")
 
 
+#: T range of the front-speed fit (:func:`front_speed`): past the start (T ~ 1), before
+#: the front meets the far wall of the 4L tank (Z = 4, near T = 2.95)
+SPEED_WINDOW = (1.0, 2.8)
+#: front positions Z at which the lead over a reference is read (:func:`arrival`)
+LEAD_LEVELS = (1.5, 2.0, 2.5, 3.0, 3.5)
+
+
+def front_speed(T, Z, window=SPEED_WINDOW):
+    """Least-squares slope ``dZ/dT`` of the samples with ``window[0] <= T <= window[1]``."""
+    sel = (T >= window[0]) & (T <= window[1])
+    if sel.sum() < 2:
+        raise ValueError(f"fewer than 2 front samples in {window[0]} <= T <= {window[1]}")
+    return float(np.polyfit(T[sel], Z[sel], 1)[0])
+
+
+def arrival(T, Z, levels=LEAD_LEVELS):
+    """First ``T`` at which the front reaches each of ``levels`` (linear between samples;
+    the running maximum of ``Z``, so a front that falls back does not arrive twice)."""
+    Zm = np.maximum.accumulate(np.asarray(Z, float))
+    if Zm[-1] < max(levels):
+        raise ValueError(f"the front reached only Z = {Zm[-1]:.3g} < {max(levels)}")
+    out = []
+    for z in levels:
+        k = int(np.argmax(Zm >= z))
+        if k == 0:
+            out.append(float(T[0]))
+            continue
+        f = (z - Zm[k - 1]) / (Zm[k] - Zm[k - 1])
+        out.append(float(T[k - 1] + f * (T[k] - T[k - 1])))
+    return np.array(out)
+
+
 def load_reference(name: str) -> np.ndarray:
     """Reference curve (2 columns) from the package data; the file's first line is its source."""
     return np.loadtxt(DATA / name, delimiter=",", comments="#", skiprows=2)
