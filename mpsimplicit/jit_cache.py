@@ -9,14 +9,15 @@ from __future__ import annotations
 
 
 def kernels_cached() -> bool | None:
-    """True if the neighbour search's cache index is present and current for its source
-    (the kernels are then most likely all cached), False if not, None if Numba's cache
-    cannot be inspected. The search runs in every case and every pressure model. This
-    reads Numba's cache internals, so any failure gives None rather than an error."""
+    """True if the cache index of the neighbour list's displacement check is present and
+    current for its source (the kernels are then most likely all cached), False if not,
+    None if Numba's cache cannot be inspected. The check runs in every case, every
+    dimension and every pressure model. This reads Numba's cache internals, so any
+    failure gives None rather than an error."""
     try:
         from .neighbors import _jit
 
-        index = _jit.fill_pairs_capped._cache._cache_file._load_index()
+        index = _jit.max_displacement2._cache._cache_file._load_index()
         return bool(index)
     except Exception:       # noqa: BLE001 - internals of another package: never fail a run
         return None

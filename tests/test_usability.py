@@ -263,7 +263,14 @@ def test_cold_cache_note(tmp_path, monkeypatch):
     import mpsimplicit.simulation as simulation
     from mpsimplicit.jit_cache import kernels_cached
 
-    assert kernels_cached() in (True, False, None)
+    # this Numba's cache can be read (None would mean the check silently does nothing),
+    # and an empty cache reads as not cached
+    assert kernels_cached() in (True, False)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty-cache")}
+    p = subprocess.run([sys.executable, "-c", "from mpsimplicit.jit_cache import "
+                        "kernels_cached; print(kernels_cached())"], env=env,
+                       capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "False", p.stderr
     model, _ = cases.build("hydrostatic", l0=0.03)
     for cached, expect in ((False, True), (True, False), (None, False)):
         monkeypatch.setattr(simulation, "kernels_cached", lambda: cached)
