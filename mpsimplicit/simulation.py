@@ -15,11 +15,11 @@ import threading
 import time
 from pathlib import Path
 
+from .jit_cache import kernels_cached
 from .model import BlowUpError, Model
 from .parameters import ConfigError
 from .particles import ParticleState
 from .probes import Probes
-from .jit_cache import kernels_cached
 from .progress import Progress
 
 

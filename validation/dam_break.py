@@ -13,10 +13,10 @@ Martin & Moyce on the same measure).
 Two shift-free diagnostics of the front against Martin & Moyce, reported, not asserted:
 its speed ``dZ/dT`` (least-squares slope over the case module's ``SPEED_WINDOW``,
 ``mpsimplicit.cases.dam_break``) as a ratio to theirs, and its lead, how much earlier in
-``T`` it reaches the positions ``LEAD_LEVELS`` (the mean
-over them). A front that leads by the same ``T`` at every position, at the measured speed,
-was held back at the start of the experiment only; one that runs faster leads more and
-more. Nothing is shifted: both are read off the series as computed.
+``T`` it reaches the positions ``LEAD_LEVELS`` (the mean over them, and their spread). A
+front that leads by the same ``T`` at every position, at the measured speed, differs from
+the measured one only in how it started; one that runs faster leads more and more.
+Nothing is shifted: both are read off the series as computed.
 
 Time-step study (full suite, implicit): the finest resolution is run again at
 ``cfl = TIMESTEP_CFL`` (half the default Courant number) and its front and height are

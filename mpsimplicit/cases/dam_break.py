@@ -91,8 +91,9 @@ def front_speed(T, Z, window=SPEED_WINDOW):
 
 def arrival(T, Z, levels=LEAD_LEVELS):
     """First ``T`` at which the front reaches each of ``levels`` (linear between samples;
-    the running maximum of ``Z``, so a front that falls back does not arrive twice)."""
-    Zm = np.maximum.accumulate(np.asarray(Z, float))
+    the running maximum of ``Z``, so a front that falls back does not arrive twice; a
+    frame without a front, NaN, is passed over)."""
+    Zm = np.fmax.accumulate(np.asarray(Z, float))
     if Zm[-1] < max(levels):
         raise ValueError(f"the front reached only Z = {Zm[-1]:.3g} < {max(levels)}")
     out = []
