@@ -72,6 +72,28 @@ def test_front_speed_and_lead():
         arrival(T, np.minimum(sim, 3.0))
 
 
+def test_bed_pressure_ratio():
+    """A still, hydrostatic layer reads 1; the same layer at 90% of its hydrostatic pressure
+    reads 0.9; a window with no particles reads NaN."""
+    from mpsimplicit.io.hdf5 import Frame
+    from mpsimplicit.particles import FLUID
+    from validation.flume import G, bed_pressure_ratio
+
+    l0, D, slope, t = 0.01, 0.25, 0.0093, 0.5
+    cfg = {"water_depth": D, "column_length": 3.37, "l0": l0, "slope": slope, "rho": 1000.0}
+    gx, gy = np.meshgrid((np.arange(500) + 0.5) * l0, (np.arange(25) + 0.5) * l0)
+    x = np.column_stack([gx.ravel(), gy.ravel()])
+    p = 1000.0 * G * np.cos(np.arctan(slope)) * (D - x[:, 1])
+    kind = np.full(len(x), FLUID, dtype=np.int8)
+
+    def frame(pressure):
+        return Frame(t, 0, x, np.zeros_like(x), pressure, kind, np.arange(len(x)))
+
+    assert bed_pressure_ratio(frame(p), cfg) == pytest.approx(1.0, rel=1e-12)
+    assert bed_pressure_ratio(frame(0.9 * p), cfg) == pytest.approx(0.9, rel=1e-12)
+    assert np.isnan(bed_pressure_ratio(frame(p), cfg, window=(5.0, 6.0)))
+
+
 def test_scheme_study_specs_and_roughness():
     """``python -m validation.schemes``: a bare name is a preset, ``name:k=v`` sets
     parameters; the probe roughness of a straight line is zero and of a sawtooth its

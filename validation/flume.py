@@ -10,12 +10,19 @@ against the analytical solution), where its single-phase MPS scored 0.124 and it
 air-water (particle-fraction, surface tension) MPS 0.061. Those rows are reported, not
 asserted: the threshold is issue #4's, at t' = 3.13. Every run (the quick one too) also
 plots the RRMSE of each frame against t'.
+
+Ritter's solution assumes a hydrostatic pressure. Each comparison time also reports, not
+asserts, how far the flow is from that in the negative wave (``NEGATIVE_WAVE`` in x'):
+the pressure of the bottom fluid layer over ``rho g cos(theta) (d - y)`` with the local
+depth ``d`` from the gauge (:func:`bed_pressure_ratio`). Below 1 the fluid above is
+accelerating downwards, as where the surface is falling fast.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from mpsimplicit.cases import flume as case
+from mpsimplicit.particles import FLUID
 
 from .common import Check, pyplot, run_case
 
@@ -24,6 +31,35 @@ G = case.G
 D = 0.25                  # m, the seed's column depth (the case's default)
 T_SEED_CH6 = 2.0          # s, the seed's Chapter 6 comparison time
 SEED_CH6 = {"single-phase MPS": 0.124, "air-water MPS": 0.061}   # RRMSE, l0 = 0.025 m
+
+
+#: stretch of the negative wave (in x' = x / (t sqrt(gD)) from the dam) where the bed
+#: pressure is compared with the hydrostatic pressure of the local depth
+NEGATIVE_WAVE = (-1.0, -0.4)
+
+
+def bed_pressure_ratio(frame, cfg: dict, window=NEGATIVE_WAVE, width: float = 0.1) -> float:
+    """Pressure of the bottom fluid layer (particles less than ``l0`` above the bed) over
+    its hydrostatic value ``rho g cos(theta) (d - y)``, ``d`` the depth the gauge reads at
+    the middle of each bin of ``width`` in x', pooled over the bins in ``window`` (sum of
+    pressures over sum of hydrostatic pressures); NaN if no bin holds particles."""
+    D, x_dam, l0 = cfg["water_depth"], cfg["column_length"], cfg["l0"]
+    g_n = G * np.cos(np.arctan(cfg["slope"]))
+    ct = np.sqrt(G * D) * frame.time
+    fluid = frame.kind == FLUID
+    x, y, p = frame.x[fluid, 0], frame.x[fluid, 1], frame.p[fluid]
+    xp = (x - x_dam) / ct
+    num = den = 0.0
+    for a in np.arange(window[0], window[1] - 1e-9, width):
+        sel = (xp >= a) & (xp < a + width) & (y < l0)
+        if not sel.any():
+            continue
+        d = case.surface_profile(frame, l0, [x_dam + (a + 0.5 * width) * ct])[0]
+        if not np.isfinite(d):
+            continue
+        num += float(p[sel].sum())
+        den += float(cfg["rho"] * g_n * (d - y[sel]).sum())
+    return num / den if den > 0 else float("nan")
 
 
 def history(results, t_from: float = 0.15):
@@ -51,6 +87,8 @@ def run(out, quick=False, variants=("implicit",)):
                                 m["rrmse"], thr, thr is not None and variant == "implicit"))
             checks.append(Check(NAME, variant, lab, "surface_max_error_over_D",
                                 m["max_error_over_D"], None, False))
+            checks.append(Check(NAME, variant, lab, "bed_pressure_over_hydrostatic",
+                                bed_pressure_ratio(res.at(m["t"]), res.config), None, False))
             histories[(variant, l0)] = history(res)
             if quick:
                 continue
@@ -58,6 +96,9 @@ def run(out, quick=False, variants=("implicit",)):
             lab = f"l0 = {l0:g} m, t = {late['t']:.2f} s (t' = {late['T']:.1f})"
             checks.append(Check(NAME, variant, lab, "surface_rrmse_ritter_chanson",
                                 late["rrmse"], None, False))
+            checks.append(Check(NAME, variant, lab, "bed_pressure_over_hydrostatic",
+                                bed_pressure_ratio(res.at(late["t"]), res.config), None,
+                                False))
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     first = next(iter(curves.values()))
