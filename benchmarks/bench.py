@@ -143,8 +143,7 @@ def accuracy(case: str, res) -> dict:
     import numpy as np
 
     if case == "dam-break":
-        from mpsimplicit.cases.dam_break import (arrival, front_series, front_speed,
-                                                 load_reference)
+        from mpsimplicit.cases.dam_break import front_lead, front_series, load_reference
 
         T, Z = front_series(res)
         ref = load_reference("martin_moyce_1952_n2_2_front.csv")
@@ -154,10 +153,9 @@ def accuracy(case: str, res) -> dict:
         row = {"front_rrmse_martin_moyce": err, "front_threshold": 0.10,
                "front_T_max": float(min(3.0, T.max()))}
         try:        # the shift-free measures of validation/dam_break.py, where they apply
-            row["front_speed_ratio_martin_moyce"] = (front_speed(T, Z)
-                                                     / front_speed(ref[:, 0], ref[:, 1]))
-            row["front_lead_T_martin_moyce"] = float(np.mean(arrival(ref[:, 0], ref[:, 1])
-                                                             - arrival(T, Z)))
+            fl = front_lead(T, Z, ref)
+            row["front_speed_ratio_martin_moyce"] = fl["speed_ratio"]
+            row["front_lead_T_martin_moyce"] = fl["lead"]
         except ValueError:          # a run too short to reach the positions
             pass
         return row

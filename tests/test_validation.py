@@ -70,6 +70,12 @@ def test_front_speed_and_lead():
     assert arrival(T, wobble) == pytest.approx(arrival(T, sim))
     with pytest.raises(ValueError, match="reached only"):
         arrival(T, np.minimum(sim, 3.0))
+    from mpsimplicit.cases.dam_break import front_lead
+
+    fl = front_lead(T, sim, np.column_stack([T, ref]))
+    assert fl["speed_ratio"] == pytest.approx(1.0, rel=1e-12)
+    assert fl["lead"] == pytest.approx(0.25, abs=1e-9)
+    assert fl["lead_spread"] == pytest.approx(0.0, abs=1e-9)
 
 
 def test_bed_pressure_ratio():

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpsimplicit.cases.dam_break import arrival, front_series, front_speed, load_reference
+from mpsimplicit.cases.dam_break import arrival, front_lead, front_series, load_reference
 from mpsimplicit.probes import Probes
 
 from .common import Check, max_error, pyplot, rrmse, run_case
@@ -93,14 +93,11 @@ def run(out, quick=False, variants=("implicit",)):
             checks.append(Check(NAME, variant, lab, key.replace("rrmse", "max_rel_error"),
                                 float(np.max(np.abs(sim - obs) / obs)), None, False))
         # shift-free diagnostics of the front (module docstring), reported only
-        checks.append(Check(NAME, variant, lab, "front_speed_ratio_martin_moyce",
-                            front_speed(T, Z) / front_speed(mm_front[:, 0], mm_front[:, 1]),
-                            None, False))
-        lead = arrival(mm_front[:, 0], mm_front[:, 1]) - arrival(T, Z)
-        checks.append(Check(NAME, variant, lab, "front_lead_T_martin_moyce",
-                            float(np.mean(lead)), None, False))
-        checks.append(Check(NAME, variant, lab, "front_lead_T_spread_martin_moyce",
-                            float(np.max(lead) - np.min(lead)), None, False))
+        fl = front_lead(T, Z, mm_front)
+        for key, metric in (("speed_ratio", "front_speed_ratio_martin_moyce"),
+                            ("lead", "front_lead_T_martin_moyce"),
+                            ("lead_spread", "front_lead_T_spread_martin_moyce")):
+            checks.append(Check(NAME, variant, lab, metric, fl[key], None, False))
         sim, obs = on_reference(mm_height, tau, Hh, TAU_MAX)
         t_ = (0.08 if quick else 0.05) if finest else None
         checks.append(Check(NAME, variant, lab, "height_rrmse_martin_moyce",

@@ -38,8 +38,7 @@ from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID
 
 from .common import rrmse, run_case
-from .dam_break import (A, G, T_MAX, TAU_MAX, arrival, front_speed, height_series,
-                        on_reference)
+from .dam_break import A, G, T_MAX, TAU_MAX, front_lead, height_series, on_reference
 
 RHO = 1000.0
 TANK_H = 0.3
@@ -103,13 +102,11 @@ def dam_break(out: Path, overrides: dict, n: int) -> dict:
     front = rrmse(*on_reference(mm_front, T, Z, T_MAX))
     front_mps = rrmse(*on_reference(mps_front, T, Z, T_MAX))
     height = rrmse(*on_reference(mm_height, tau, Hh, TAU_MAX))
-    lead = arrival(mm_front[:, 0], mm_front[:, 1]) - arrival(T, Z)
+    fl = front_lead(T, Z, mm_front)
     pt, pp = res.probes["time"], res.probes["pressure"][:, 0]
     return {"front_rrmse": front, "height_rrmse": height, "front_rrmse_ko_mps": front_mps,
-            "front_speed_ratio": front_speed(T, Z) / front_speed(mm_front[:, 0],
-                                                                 mm_front[:, 1]),
-            "front_lead_T": float(np.mean(lead)),
-            "front_lead_T_spread": float(np.max(lead) - np.min(lead)),
+            "front_speed_ratio": fl["speed_ratio"], "front_lead_T": fl["lead"],
+            "front_lead_T_spread": fl["lead_spread"],
             "probe_roughness_pa": moving_average_rms(pt, pp, 0.02, 0.3, t_end),
             "probe_mean_pa": float(np.nanmean(pp[(pt >= 0.3)])),
             "wall_s": wall, "steps": steps, "t_end": float(res.times[-1])}

@@ -107,6 +107,17 @@ def arrival(T, Z, levels=LEAD_LEVELS):
     return np.array(out)
 
 
+def front_lead(T, Z, ref) -> dict:
+    """The front ``(T, Z)`` against a reference front ``ref`` (columns T, Z), without any
+    time shift: ``speed_ratio`` (:func:`front_speed` over the reference's), ``lead`` (how
+    much earlier in T it reaches :data:`LEAD_LEVELS`, the mean) and ``lead_spread`` (the
+    largest lead less the smallest). Raises ``ValueError`` when either front does not
+    reach the levels or has too few samples in :data:`SPEED_WINDOW`."""
+    lead = arrival(ref[:, 0], ref[:, 1]) - arrival(T, Z)
+    return {"speed_ratio": front_speed(T, Z) / front_speed(ref[:, 0], ref[:, 1]),
+            "lead": float(np.mean(lead)), "lead_spread": float(np.max(lead) - np.min(lead))}
+
+
 def load_reference(name: str) -> np.ndarray:
     """Reference curve (2 columns) from the package data; the file's first line is its source."""
     return np.loadtxt(DATA / name, delimiter=",", comments="#", skiprows=2)
