@@ -109,6 +109,29 @@ class Model:
         self.turbulence = cfg["turbulence"]
         self.smagorinsky = cfg["smagorinsky"]
         self.nu_t = np.zeros(state.n) if self.turbulence != "none" else None
+        self.rheology = cfg["rheology"]
+        self.nu_app = None
+        if self.rheology == "herschel_bulkley":
+            if cfg["viscosity_max"] <= 0:
+                raise ConfigError("rheology = 'herschel_bulkley' needs viscosity_max > 0 "
+                                  "[Pa s], the cap of the apparent viscosity: e.g. 100-1000 "
+                                  "times the viscosity of the sheared fluid (the explicit "
+                                  "viscous term limits dt <= visc_number l0^2 rho / "
+                                  "viscosity_max)")
+            self.hb = {"rho": self.rho, "consistency": cfg["hb_consistency"],
+                       "index": cfg["hb_index"], "yield_stress": cfg["yield_stress"],
+                       "friction_angle": cfg["friction_angle"],
+                       "regularisation": cfg["papanastasiou_m"],
+                       "viscosity_max": cfg["viscosity_max"]}
+            # apparent viscosity mu_app / rho [m^2/s], recomputed at the start of every step
+            self.nu_app = np.full(state.n, cfg["viscosity_max"] / self.rho)
+        vi = cfg["viscous_integration"]
+        self.viscous_implicit = vi == "implicit" or (vi == "auto"
+                                                     and self.rheology != "newtonian")
+        if self.viscous_implicit and cfg["wall_friction"] != "laminar":
+            raise ConfigError(f"wall_friction = {cfg['wall_friction']!r} needs the explicit "
+                              "viscous term: set viscous_integration = 'explicit' (or "
+                              "wall_friction = 'laminar')")
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"],
@@ -169,8 +192,7 @@ class Model:
             order, binning = nl.cell_order(self.state.x, binned=True)
             if binning.run_breaks() > self.REORDER_BREAKS * self.state.n:
                 self.state = self.state.take(order)
-                if self.nu_t is not None:
-                    self.nu_t = self.nu_t[order]
+                self._take_fields(order)
                 self._fluid_rows = None
                 carry = tuple(None if a is None else np.take(a, order, axis=0)
                               for a in carry)
@@ -193,16 +215,25 @@ class Model:
         if k:
             keep = np.flatnonzero(~leaving)
             self.state = self.state.take(keep)
-            if self.nu_t is not None:
-                self.nu_t = self.nu_t[keep]
+            self._take_fields(keep)
             self.neighbors.drop(keep)        # still valid: no new search needed
             self._fluid_rows = None
             self.removed += k
         return k
 
     def output_fields(self) -> dict:
-        """Per-particle fields written to output frames beside x, u, p, kind and id."""
-        return {} if self.nu_t is None else {"nu_t": self.nu_t}
+        """Per-particle fields written to output frames beside x, u, p, kind and id:
+        ``nu_t`` (SPS-LES) and ``nu_app`` (the apparent viscosity of a non-Newtonian
+        rheology, mu_app / rho) [m^2/s]."""
+        return {k: v for k, v in (("nu_t", self.nu_t), ("nu_app", self.nu_app))
+                if v is not None}
+
+    def _take_fields(self, index):
+        """Keep the model's per-particle fields in step with ``state.take(index)``."""
+        if self.nu_t is not None:
+            self.nu_t = self.nu_t[index]
+        if self.nu_app is not None:
+            self.nu_app = self.nu_app[index]
 
     # -- restart -------------------------------------------------------------------------
     def checkpoint_state(self) -> dict:
@@ -218,6 +249,8 @@ class Model:
         self._fluid_rows = None
         if self.nu_t is not None:
             self.nu_t = np.zeros(state.n)      # recomputed at the start of every step
+        if self.nu_app is not None:            # so is this; the cap until then
+            self.nu_app = np.full(state.n, self.hb["viscosity_max"] / self.rho)
         self.removed = int(saved.get("removed", 0))
         x_ref = saved.get("neighbor_x_ref")
         if x_ref is not None and x_ref.shape == state.x.shape:
@@ -228,10 +261,15 @@ class Model:
 
     # -- stepping ------------------------------------------------------------------------
     def time_step(self) -> float:
-        """The next time step [s] from the CFL and viscous limits (or the fixed ``dt``)."""
+        """The next time step [s] from the CFL and viscous limits (or the fixed ``dt``).
+        A non-Newtonian rheology's viscous limit is that of its cap, the largest apparent
+        viscosity any particle can take; an implicit viscous term has none."""
         c = self.config
         umax = timestep.max_speed(self.state.u, self.fluid_rows)
-        return timestep.stable_dt(None, self.l0, self.nu, c["cfl"], c["visc_number"],
+        nu = self.nu if self.nu_app is None else self.hb["viscosity_max"] / self.rho
+        if self.viscous_implicit:
+            nu = 0.0                          # backward Euler: no viscous limit
+        return timestep.stable_dt(None, self.l0, nu, c["cfl"], c["visc_number"],
                                   c["dt_max"], c["dt"], self.sound_speed, umax=umax)
 
     def step(self, dt: float):

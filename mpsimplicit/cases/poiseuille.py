@@ -1,7 +1,9 @@
 """Transient plane Poiseuille flow between plates, periodic along x (Morris et al. 1997).
 
 Body-force driven from rest; seconds to run at L/l0 = 20. The pressure problem has no free
-surface, so the Ikeda et al. (2001) compressibility term keeps the PPE definite.
+surface, so the Ikeda et al. (2001) compressibility term keeps the PPE definite. With
+``rheology = herschel_bulkley`` the fluid is viscoplastic and ``compare`` measures the
+approach to its steady plug-flow profile.
 """
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import numpy as np
 from ..model import Boundary, Model
 from ..parameters import solver_part, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+from ..physics.rheology import plane_poiseuille
 
 NAME = "poiseuille"
 PARAMETERS = [
@@ -32,7 +35,10 @@ def build(config: dict) -> Model:
     boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
                         domain_hi=np.array([period_len + pad, L + pad]),
                         period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
-    u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
+    if config["rheology"] == "herschel_bulkley":
+        u_max = float(steady_herschel_bulkley(np.array([L / 2]), config)[0])
+    else:
+        u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
     return Model(state, boundary, solver_part(config), velocity_scale=u_max or None)
 
 
@@ -54,16 +60,28 @@ def analytic(y, t, F, nu, L, terms: int = 200):
     return u
 
 
+def steady_herschel_bulkley(y, config: dict):
+    """Steady ``u(y)`` of the case's Herschel-Bulkley fluid (no friction angle), from
+    :func:`mpsimplicit.physics.rheology.plane_poiseuille`."""
+    return plane_poiseuille(y, config["body_force"][0], config["rho"], config["gap"],
+                            config["hb_consistency"], config["hb_index"],
+                            config["yield_stress"])
+
+
 def compare(results) -> dict:
-    """RRMSE of the fluid x-velocity against the series solution at every frame (t > 0)."""
+    """RRMSE of the fluid x-velocity at every frame (t > 0) against the series solution,
+    or, for a Herschel-Bulkley fluid, against its steady profile (the flow approaches it
+    from rest, so only the late frames should match)."""
     cfg = results.config
     F, nu, L = cfg["body_force"][0], cfg["nu"], cfg["gap"]
+    viscoplastic = cfg.get("rheology", "newtonian") == "herschel_bulkley"
     out = {"t": [], "rrmse": []}
     for fr in results:
         if fr.time <= 0:
             continue
         f = fr.kind == FLUID
-        ref = analytic(fr.x[f, 1], fr.time, F, nu, L)
+        ref = (steady_herschel_bulkley(fr.x[f, 1], cfg) if viscoplastic
+               else analytic(fr.x[f, 1], fr.time, F, nu, L))
         out["t"].append(fr.time)
         out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
     out["final_rrmse"] = out["rrmse"][-1]

@@ -152,13 +152,25 @@ def gradient(g: Geometry, phi, weight: WeightFunction, c: LatticeConstants, rows
     return out
 
 
-def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, rows=None):
-    """``|S| = sqrt(2 S:S)`` (N,) from the corrected gradient of ``u`` (N, d)."""
+def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, rows=None,
+                wall_mirror=None):
+    """``|S| = sqrt(2 S:S)`` (N,) from the corrected gradient of ``u`` (N, d).
+
+    ``wall_mirror``: ``(plane, depth, walls, d_min)`` to give wall and dummy particles the
+    no-slip extension of the fluid particle's velocity (``plane``, ``depth`` from
+    ``physics._jit.wall_planes``, ``walls`` the ``PlaneWalls``); None: their own."""
     n, d = g.x.shape
     out = np.zeros(n)
+    if wall_mirror is None:
+        # a 2-D plane array compiles the kernel without the extension
+        plane, depth, point, normal, d_min = (np.zeros((1, 1), np.int64), np.zeros(1),
+                                              np.zeros((1, d)), np.zeros((1, d)), 0.0)
+    else:
+        plane, depth, walls, d_min = wall_mirror
+        point, normal = walls.point, walls.normal
     _jit.strain_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
                      g.period, c.re, weight.code, d / c.n0, MIN_MOMENT_DET, out,
-                     g.row_scratch())
+                     g.row_scratch(), plane, depth, point, normal, float(d_min))
     return out
 
 

@@ -384,10 +384,22 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
 
 
 @njit(cache=True, parallel=True)
-def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out, scratch):
+def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out, scratch,
+                plane, depth, point, normal, d_min):
     """``|S| = sqrt(2 S:S)``, ``S = (grad u + grad u^T)/2`` from the corrected gradient of
-    each velocity component (``L_i = I`` where ``det < min_det``), for the SPS model. The
-    distances are staged per row (module docstring).
+    each velocity component (``L_i = I`` where ``det < min_det``), for SPS-LES and the
+    non-Newtonian rheology. The distances are staged per row (module docstring).
+
+    With a 1-D ``plane``, a wall or dummy particle ``j`` behind wall plane ``plane[j] >= 0`` (at
+    ``depth[j]``; ``physics._jit.wall_planes``) enters with the no-slip extension of the
+    viscous term, ``u_j = -(depth_j / d_i) u_i`` (``d_i >= d_min`` the distance of ``i``
+    in front of that plane; Morris, Fox & Zhu 1997), so that a linear profile through zero
+    at the wall surface has its exact gradient up to the wall. Without it wall particles
+    enter with their own (zero) velocity, which halves the gradient seen in the first
+    fluid layer. ``plane`` 2-D (any, unread) turns the extension off; the test is on the
+    array's rank, which Numba knows when it compiles, so the plain kernel (SPS-LES) has
+    no per-pair branch (at 43k particles 6.0 ms before the extension existed, 6.3 with a
+    run-time flag, 6.1 with the rank test).
 
     The moment matrix and the velocity gradient accumulate in scalars over a row's pairs
     and are written once per row (the same products in the same order as sums into
@@ -415,14 +427,27 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
                 f = weight(np.sqrt(r2), re, wkind) / max(r2, rmin2)
                 e0, e1, e2 = disp_vector(x, i, j, period)
                 mom = _moment_add(mom, f, e0, e1, e2, d)
-                d0 = (u[j, 0] - u0) * f
-                d1 = (u[j, 1] - u1) * f
+                uj0 = u[j, 0]
+                uj1 = u[j, 1]
+                uj2 = u[j, 2] if d == 3 else 0.0
+                if plane.ndim == 1:
+                    k = plane[j]
+                    if k >= 0:
+                        di = 0.0
+                        for c in range(d):
+                            di += (x[i, c] - point[k, c]) * normal[k, c]
+                        sj = -depth[j] / max(di, d_min)
+                        uj0 = sj * u0
+                        uj1 = sj * u1
+                        uj2 = sj * u2
+                d0 = (uj0 - u0) * f
+                d1 = (uj1 - u1) * f
                 g00 += d0 * e0
                 g10 += d1 * e0
                 g01 += d0 * e1
                 g11 += d1 * e1
                 if d == 3:
-                    d2 = (u[j, 2] - u2) * f
+                    d2 = (uj2 - u2) * f
                     g20 += d2 * e0
                     g21 += d2 * e1
                     g02 += d0 * e2

@@ -268,3 +268,80 @@ def shift_displacement(rows, x, indptr, indices, period, re, wkind, coef, fixed,
                 f = max_shift / np.sqrt(s2)
                 for k in range(d):
                     out[i, k] *= f
+
+
+@njit(cache=True, parallel=True)
+def herschel_bulkley(rows, gdot, p, rho, k, n, tau0, tan_phi, m, mu_max, out):
+    """``out[i] = min(mu_app, mu_max) / rho`` for ``i`` in ``rows``, with the regularised
+    Herschel-Bulkley viscosity ``mu_app = k g^(n-1) + tau_y (1 - exp(-m g)) / g`` at the
+    shear rate ``g = gdot[i]`` and the yield stress ``tau_y = tau0 + tan_phi max(p_i, 0)``.
+    At ``g = 0`` the limit is taken: ``tau_y m`` plus ``k`` (``n = 1``), 0 (``n > 1``) or
+    unbounded (``n < 1``, so the cap)."""
+    for r in prange(rows.size):
+        i = rows[r]
+        g = gdot[i]
+        ty = tau0 + tan_phi * max(p[i], 0.0)
+        if g > 0.0:
+            mu = k * g ** (n - 1.0) - ty * np.expm1(-m * g) / g
+        elif n < 1.0:
+            mu = mu_max
+        else:
+            mu = ty * m + (k if n == 1.0 else 0.0)
+        out[i] = min(mu, mu_max) / rho
+
+
+@njit(cache=True, parallel=True)
+def implicit_viscous_count(rows, fmap, indptr, indices, kval, counts):
+    """Entries of each row of the implicit viscous matrix: the diagonal plus the fluid
+    neighbours ``j`` (``fmap[j] >= 0``) within the Laplacian's radius (``kval >= 0``)."""
+    for r in prange(rows.size):
+        i = rows[r]
+        c = 1
+        for q in range(indptr[i], indptr[i + 1]):
+            if kval[q] >= 0.0 and fmap[indices[q]] >= 0:
+                c += 1
+        counts[r] = c
+
+
+@njit(cache=True, parallel=True)
+def implicit_viscous_fill(rows, fmap, x, u, plane, depth, point, normal, d_min, indptr,
+                          indices, kval, coef, mu, dt, start, cols, vals, rhs):
+    """Row ``r`` (particle ``rows[r]``) of ``(I - dt coef sum_j mu_ij K_ij (. _j - . _i))``
+    into ``cols[start[r]:start[r+1]]`` / ``vals`` (the diagonal first), and the known part
+    into ``rhs[r]`` (which holds ``u_i + dt f`` on entry). Fluid neighbours are unknowns
+    (``mu_ij`` the harmonic mean); a wall or dummy particle behind wall plane
+    ``plane[j] >= 0`` carries the no-slip extension ``-(depth_j / d_i) u_i`` of the
+    unknown (``mu_i``; the explicit kernel's treatment), so it adds to the diagonal; any
+    other non-fluid particle is a known velocity ``u_j`` (``mu_ij``). The off-diagonal
+    entries are ``-dt coef mu_ij K_ij``, symmetric; the diagonal is larger than the row's
+    other entries summed, so the matrix is symmetric positive definite."""
+    m = x.shape[1]
+    for r in prange(rows.size):
+        i = rows[r]
+        p = start[r] + 1
+        diag = 1.0
+        for q in range(indptr[i], indptr[i + 1]):
+            w = kval[q]
+            if w < 0.0:
+                continue
+            j = indices[q]
+            fj = fmap[j]
+            k = plane[j]
+            if fj < 0 and k >= 0:
+                di = 0.0
+                for a in range(m):
+                    di += (x[i, a] - point[k, a]) * normal[k, a]
+                diag += dt * coef * mu[i] * w * (1.0 + depth[j] / max(di, d_min))
+                continue
+            sm = mu[i] + mu[j]
+            a_ij = dt * coef * w * (2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0)
+            diag += a_ij
+            if fj >= 0:
+                cols[p] = fj
+                vals[p] = -a_ij
+                p += 1
+            else:
+                for a in range(m):
+                    rhs[r, a] += a_ij * u[j, a]
+        cols[start[r]] = r
+        vals[start[r]] = diag

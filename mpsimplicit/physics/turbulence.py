@@ -18,9 +18,10 @@ from .. import operators as ops
 TURBULENCE = ("none", "sps")
 
 
-def sps_viscosity(geom, u, weight, c_grad, l0: float, cs: float, rows, out):
-    """Write ``nu_t = (cs l0)^2 |S|`` [m^2/s] into ``out`` for ``rows`` (others untouched)."""
+def sps_viscosity(geom, u, weight, c_grad, l0: float, cs: float, rows, out, strain=None):
+    """Write ``nu_t = (cs l0)^2 |S|`` [m^2/s] into ``out`` for ``rows`` (others untouched).
+    ``strain``: ``|S|`` (N,) when the caller has it for these rows already."""
     rows = np.asarray(rows, dtype=np.int64)
-    s = ops.strain_rate(geom, u, weight, c_grad, rows=rows)
+    s = ops.strain_rate(geom, u, weight, c_grad, rows=rows) if strain is None else strain
     out[rows] = (cs * l0) ** 2 * s[rows]
     return out

@@ -27,6 +27,8 @@ The wall stress is a second named choice (``wall_friction``, with ``no_slip`` wa
 from __future__ import annotations
 
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import cg
 
 from .. import operators as ops
 from ..weights._jit import pair_laplacian_kernel
@@ -34,6 +36,23 @@ from . import _jit
 
 WALL_VELOCITY = ("no_slip", "zero")
 WALL_FRICTION = ("laminar", "log_law")
+#: time integration of the viscous term: explicit (forward Euler, the viscous limit on dt),
+#: implicit (backward Euler, no viscous limit), or auto (implicit for a non-Newtonian
+#: rheology, whose capped viscosity would otherwise set the step)
+VISCOUS_INTEGRATION = ("auto", "explicit", "implicit")
+
+
+def wall_mirror(x, kind, walls, wall_velocity: str, d_min: float):
+    """The no-slip wall extension for the strain rate (``operators.strain_rate``'s
+    ``wall_mirror``), or None where the walls carry their own velocity (``"zero"``, or no
+    wall planes)."""
+    if wall_velocity != "no_slip" or walls is None or not walls.point.shape[0]:
+        return None
+    n = x.shape[0]
+    plane = np.empty(n, dtype=np.int64)
+    depth = np.empty(n)
+    _jit.wall_planes(x, kind, walls.point, walls.normal, plane, depth)
+    return plane, depth, walls, d_min
 
 
 def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
@@ -77,3 +96,64 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
     if not variable:
         out[rows] *= nu
     return out
+
+
+def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float,
+                          body_force, out, wall_velocity: str = "no_slip",
+                          d_min: float = 0.0, lap_kind: int = 0,
+                          lap_coef: float | None = None, rtol: float = 1e-10,
+                          maxiter: int = 1000):
+    """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
+    ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
+    ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
+    array (harmonic pair mean). The operator is the explicit one's, with the same wall
+    treatment (``wall_velocity``, the no-slip extension of Morris et al. 1997, taken on the
+    unknown velocity); the matrix is symmetric positive definite, solved per component by
+    conjugate gradients with a Jacobi preconditioner to ``rtol`` (from ``u`` as the first
+    guess). No limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity
+    costs CG iterations instead of steps. Returns the largest iteration count."""
+    n, d = geom.x.shape
+    coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
+    rows = np.asarray(rows, dtype=np.uint32)
+    mu = (np.asarray(nu, dtype=float) if np.ndim(nu) else np.full(n, float(nu)))
+    mirror = wall_mirror(geom.x, kind, walls, wall_velocity, d_min)
+    if mirror is None:
+        plane, depth, point, normal = (np.full(n, -1, np.int64), np.zeros(n),
+                                       np.zeros((1, d)), np.zeros((1, d)))
+    else:
+        plane, depth, _, _ = mirror
+        point, normal = walls.point, walls.normal
+    fmap = np.full(n, -1, dtype=np.int64)
+    fmap[rows] = np.arange(rows.size)
+    kval = geom.pair_scratch()
+    pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
+                          weight.code, int(lap_kind), kval)
+    counts = np.empty(rows.size, dtype=np.int64)
+    _jit.implicit_viscous_count(rows, fmap, geom.indptr, geom.indices, kval, counts)
+    start = np.zeros(rows.size + 1, dtype=np.int64)
+    np.cumsum(counts, out=start[1:])
+    cols = np.empty(start[-1], dtype=np.int64)
+    vals = np.empty(start[-1])
+    u_rows = u[rows]
+    rhs = u_rows + dt * np.asarray(body_force, dtype=float)
+    _jit.implicit_viscous_fill(rows, fmap, geom.x, u, plane, depth, point, normal,
+                               float(d_min), geom.indptr, geom.indices, kval, coef, mu,
+                               float(dt), start, cols, vals, rhs)
+    a = sp.csr_matrix((vals, cols, start), shape=(rows.size, rows.size))
+    jacobi = sp.diags(1.0 / vals[start[:-1]])
+    worst = 0
+    for c in range(d):
+        its = [0]
+
+        def count(_):
+            its[0] += 1
+
+        sol, info = cg(a, rhs[:, c], x0=u_rows[:, c], rtol=rtol, atol=0.0,
+                       maxiter=maxiter, M=jacobi, callback=count)
+        if info != 0:
+            raise RuntimeError(f"the implicit viscous solve (component {c}) did not reach "
+                               f"rtol = {rtol:g} in {maxiter} CG iterations: the viscosity "
+                               f"cap or dt is extreme (dt = {dt:g} s)")
+        out[rows, c] = (sol - u_rows[:, c]) / dt
+        worst = max(worst, its[0])
+    return worst

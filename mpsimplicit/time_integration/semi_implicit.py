@@ -17,7 +17,7 @@ from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
 from ..particles import DUMMY
-from ..physics import collision, shifting, turbulence, viscosity
+from ..physics import collision, rheology, shifting, turbulence, viscosity
 from ..pressure.implicit import (SOURCES, SourceInputs, Truncation, assemble,
                                 detect_free_surface)
 from ..pressure.implicit.solver import SolveResult
@@ -53,7 +53,7 @@ def step(model, dt: float) -> StepInfo:
         # the PPE's particles only: the source is read there (dummies take no part)
         n_old = (number_density(model, rows=np.flatnonzero(s.kind != DUMMY))
                  if model.source_needs_old_density else None)
-        acc = explicit_acceleration(model, fluid)
+        acc = explicit_acceleration(model, fluid, dt)
         u_star = predict(model, acc, dt, fluid)
     with phase(model, "neighbors"):
         # once the particles move about a skin in a step, this rebuild is the step's only
@@ -89,23 +89,43 @@ def number_density(model, rows=None):
     return ops.number_density(model.geometry(), model.weight, model.c_density.re, rows=rows)
 
 
-def explicit_acceleration(model, fluid):
-    """Viscosity plus body force for the fluid particles (N, d)."""
+def explicit_acceleration(model, fluid, dt):
+    """Viscosity plus body force for the fluid particles (N, d); with an implicit viscous
+    term, the acceleration of its backward-Euler step of length ``dt``."""
     acc = np.zeros_like(model.state.u)
     nu = model.nu
+    strain = None
+    if model.rheology != "newtonian":
+        mirror = viscosity.wall_mirror(model.state.x, model.state.kind, model.walls,
+                                       model.wall_velocity, 0.5 * model.l0)
+        strain = ops.strain_rate(model.geometry(), model.state.u, model.weight,
+                                 model.c_gradient, rows=fluid, wall_mirror=mirror)
+        # fluid rows anew; wall and dummy particles keep the cap (the wall planes' pairs
+        # take the fluid particle's own viscosity)
+        rheology.apparent_viscosity(strain, model.state.p, fluid, model.nu_app, **model.hb)
+        nu = model.nu_app
     if model.turbulence == "sps":
         model.nu_t[:] = 0.0
         turbulence.sps_viscosity(model.geometry(), model.state.u, model.weight,
                                  model.c_gradient, model.l0, model.smagorinsky, fluid,
-                                 model.nu_t)
-        nu = model.nu + model.nu_t
-    if model.nu > 0 or model.turbulence != "none":
+                                 model.nu_t, strain=strain)
+        nu = nu + model.nu_t
+    if model.viscous_implicit:
+        # backward Euler: the body force is part of the solve's right-hand side
+        viscosity.implicit_acceleration(model.geometry(), model.state.u, nu, model.weight,
+                                        model.c_laplacian, fluid, model.state.kind,
+                                        model.walls, dt, model.body_force, acc,
+                                        wall_velocity=model.wall_velocity,
+                                        d_min=0.5 * model.l0, lap_kind=model.lap_kind,
+                                        lap_coef=model.lap_coef)
+        return acc
+    if model.nu > 0 or model.turbulence != "none" or strain is not None:
         viscosity.acceleration(model.geometry(), model.state.u, nu, model.weight,
                                model.c_laplacian, fluid, acc, kind=model.state.kind,
                                walls=model.walls, wall_velocity=model.wall_velocity,
                                d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                                lap_coef=model.lap_coef, wall_friction=model.wall_friction,
-                               nu_molecular=model.nu)
+                               nu_molecular=model.nu if strain is None else None)
     _jit.add_body_force(fluid, acc, model.body_force)
     return acc
 

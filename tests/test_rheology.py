@@ -1,0 +1,221 @@
+"""Herschel-Bulkley rheology, the wall-mirrored strain rate and the implicit viscous step."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import interior, lattice_points, neighbors_for
+from mpsimplicit import cases
+from mpsimplicit import operators as ops
+from mpsimplicit.parameters import ConfigError
+from mpsimplicit.physics import rheology, viscosity
+from mpsimplicit.weights import get_weight, lattice_constants
+
+HB = dict(rho=1200.0, consistency=0.02, index=0.6, yield_stress=3.0, friction_angle=0.0,
+          regularisation=500.0, viscosity_max=1e9)
+
+
+def _mu(g, p=0.0, **kw):
+    """The regularised law written out in NumPy (the reference for the kernel)."""
+    c = {**HB, **kw}
+    ty = c["yield_stress"] + max(p, 0.0) * math.tan(math.radians(c["friction_angle"]))
+    mu = c["consistency"] * g ** (c["index"] - 1) + ty * (1 - np.exp(-c["regularisation"] * g)) / g
+    return np.minimum(mu, c["viscosity_max"]) / c["rho"]
+
+
+@pytest.mark.parametrize("dim,jitter", [(2, 0.0), (2, 0.2), (3, 0.2)])
+def test_apparent_viscosity_of_simple_shear(dim, jitter):
+    """u = (G y, 0[, 0]): gdot = G from the corrected gradient, so the apparent viscosity
+    at interior particles is the Herschel-Bulkley-Papanastasiou law at G to 1e-10."""
+    w = get_weight("koshizuka")
+    l0, G, n = 0.01, 2.3, 16 if dim == 2 else 10
+    x = lattice_points(dim, n) * l0
+    if jitter:
+        x = x + np.random.default_rng(7).uniform(-jitter, jitter, x.shape) * l0
+    c = lattice_constants(w, 3.0 * l0, l0, dim)
+    g = ops.Geometry.of(x, neighbors_for(x, 3.0 * l0))
+    rows = interior(x, 4 * l0)
+    u = np.zeros_like(x)
+    u[:, 0] = G * x[:, 1]
+    gdot = ops.strain_rate(g, u, w, c, rows=rows)
+    out = np.full(len(x), -1.0)
+    rheology.apparent_viscosity(gdot, np.zeros(len(x)), rows, out, **HB)
+    ref = _mu(G)
+    assert np.max(np.abs(out[rows] - ref)) < 1e-10 * ref
+    others = np.setdiff1d(np.arange(len(x)), rows)
+    assert np.all(out[others] == -1.0)             # rows only
+
+
+def test_apparent_viscosity_limits_cap_and_mohr_coulomb():
+    g = np.array([0.0, 1e-9, 5.0, 40.0, 5.0, 5.0])
+    p = np.array([0.0, 0.0, 0.0, 0.0, 2.0, -2.0])
+    rows = np.arange(g.size)
+    kw = dict(HB, friction_angle=30.0, viscosity_max=5.0)
+    out = np.empty(g.size)
+    rheology.apparent_viscosity(g, p, rows, out, **kw)
+    assert out[0] == 5.0 / HB["rho"]                 # n < 1: unbounded at rest -> the cap
+    assert out[1] == 5.0 / HB["rho"]
+    for i in (2, 3, 4, 5):
+        assert out[i] == pytest.approx(float(_mu(g[i], p[i], **kw)), rel=1e-12)
+    assert out[4] > out[2] and out[5] == out[2]      # yield grows with p > 0 only
+    # n = 1 at rest: the finite limit tau_y m + k (Bingham); n > 1: tau_y m
+    for index, extra in ((1.0, HB["consistency"]), (1.5, 0.0)):
+        rheology.apparent_viscosity(np.zeros(1), np.zeros(1), [0], out[:1],
+                                    **dict(HB, index=index))
+        assert out[0] == pytest.approx((HB["yield_stress"] * HB["regularisation"] + extra)
+                                       / HB["rho"], rel=1e-14)
+    # tau_y = 0, n = 1: a Newtonian fluid of viscosity k
+    rheology.apparent_viscosity(g[1:4], np.zeros(3), [0, 1, 2], out[:3],
+                                **dict(HB, index=1.0, yield_stress=0.0))
+    assert np.allclose(out[:3], HB["consistency"] / HB["rho"], rtol=1e-14)
+
+
+def test_plane_poiseuille_solution():
+    """Newtonian limit, the plug, and no flow below the yield stress."""
+    L, F, rho, mu = 1e-3, 2e-4, 1000.0, 1e-3
+    y = np.linspace(0, L, 101)
+    newton = rheology.plane_poiseuille(y, F, rho, L, mu, 1.0, 0.0)
+    assert np.allclose(newton, F * rho / (2 * mu) * y * (L - y), rtol=1e-12, atol=0)
+    tau_y = 0.4 * rho * F * L / 2
+    u = rheology.plane_poiseuille(y, F, rho, L, 1e-3, 0.7, tau_y)
+    s0 = tau_y / (rho * F)
+    plug = np.abs(y - L / 2) <= s0
+    assert np.ptp(u[plug]) == 0 and u[plug][0] == u.max()
+    assert u[0] == 0 and u[-1] == pytest.approx(0, abs=1e-20)
+    # the wall shear rate ((tau_w - tau_y) / k)^(1/n), by finite difference
+    gw = ((rho * F * L / 2 - tau_y) / 1e-3) ** (1 / 0.7)
+    h = 1e-9
+    du = rheology.plane_poiseuille(np.array([h]), F, rho, L, 1e-3, 0.7, tau_y)[0] / h
+    assert du == pytest.approx(gw, rel=1e-5)
+    assert not rheology.plane_poiseuille(y, F, rho, L, 1e-3, 0.7, rho * F * L / 2).any()
+    assert np.allclose(rheology.plane_poiseuille(y, -F, rho, L, 1e-3, 0.7, tau_y), -u)
+
+
+def _plates(n=20, **kw):
+    model, config = cases.build("poiseuille", l0=1e-3 / n, **kw)
+    model.update_neighbors()
+    return model, config
+
+
+def test_strain_rate_mirrors_the_wall_velocity():
+    """A linear shear u = G y above the wall y = 0: with the no-slip extension the strain
+    rate is G to 1e-10 down to the first fluid layer; with wall particles at rest the
+    first layer sees about 2/3 of it."""
+    model, _ = _plates()
+    s = model.state
+    fluid = model.fluid_rows
+    G = 3.0
+    s.u[:] = 0.0
+    s.u[fluid, 0] = G * s.x[fluid, 1]
+    near = fluid[s.x[fluid, 1] < 0.4e-3]      # the lower wall's side, gradient radius clear
+    mirror = viscosity.wall_mirror(s.x, s.kind, model.walls, "no_slip", 0.5 * model.l0)
+    g = ops.strain_rate(model.geometry(), s.u, model.weight, model.c_gradient, rows=near,
+                        wall_mirror=mirror)
+    assert np.max(np.abs(g[near] - G)) < 1e-10 * G
+    g0 = ops.strain_rate(model.geometry(), s.u, model.weight, model.c_gradient, rows=near)
+    first = near[s.x[near, 1] < model.l0]
+    assert np.all(g0[first] < 0.8 * G)
+    assert viscosity.wall_mirror(s.x, s.kind, model.walls, "zero", 0.0) is None
+
+
+@pytest.mark.parametrize("variable", [False, True])
+def test_implicit_viscous_step_is_spd_and_tends_to_the_explicit_one(variable):
+    """The backward-Euler matrix is symmetric with a dominant positive diagonal, and for a
+    small dt its acceleration equals the explicit one's to O(dt)."""
+    import scipy.sparse as sp
+
+    model, _ = _plates(re_laplacian=3.0)
+    s = model.state
+    fluid = model.fluid_rows
+    rng = np.random.default_rng(3)
+    s.u[fluid] = rng.normal(size=(fluid.size, 2)) * 1e-3
+    nu = (1e-6 * (1 + rng.uniform(0, 9, s.n))) if variable else 1e-6
+    f = np.array([2e-4, 0.0])
+    explicit = np.zeros_like(s.u)
+    viscosity.acceleration(model.geometry(), s.u, nu, model.weight, model.c_laplacian, fluid,
+                           explicit, kind=s.kind, walls=model.walls, wall_velocity="no_slip",
+                           d_min=0.5 * model.l0)
+    explicit[fluid] += f
+    scale = np.abs(explicit[fluid]).max()
+    errs = []
+    for dt in (1e-6, 1e-7):
+        out = np.zeros_like(s.u)
+        viscosity.implicit_acceleration(model.geometry(), s.u, nu, model.weight,
+                                        model.c_laplacian, fluid, s.kind, model.walls, dt, f,
+                                        out, d_min=0.5 * model.l0, rtol=1e-13)
+        errs.append(np.abs(out[fluid] - explicit[fluid]).max() / scale)
+    assert errs[1] < 2e-3 and errs[0] / errs[1] > 8       # first order in dt
+    # the matrix, rebuilt through the same kernels
+    captured = {}
+    real = viscosity.cg
+
+    def spy(a, b, **kw):
+        captured["a"] = a
+        return real(a, b, **kw)
+
+    viscosity.cg = spy
+    try:
+        viscosity.implicit_acceleration(model.geometry(), s.u, nu, model.weight,
+                                        model.c_laplacian, fluid, s.kind, model.walls, 1e-3,
+                                        f, np.zeros_like(s.u), d_min=0.5 * model.l0)
+    finally:
+        viscosity.cg = real
+    a = sp.csr_matrix(captured["a"])
+    assert abs(a - a.T).max() <= 1e-14 * abs(a).max()
+    diag = a.diagonal()
+    off = np.asarray(abs(a).sum(axis=1)).ravel() - diag
+    assert np.all(diag > off) and np.all(a.data[a.indices != np.repeat(
+        np.arange(a.shape[0]), np.diff(a.indptr))] <= 0)
+
+
+def test_rheology_configuration_errors():
+    with pytest.raises(ConfigError, match="viscosity_max"):
+        cases.build("poiseuille", rheology="herschel_bulkley")
+    with pytest.raises(ConfigError, match="viscous_integration"):
+        cases.build("poiseuille", viscous_integration="implicit", wall_friction="log_law")
+    with pytest.raises(ConfigError, match="friction_angle"):
+        cases.build("poiseuille", friction_angle=95.0)
+    model, _ = cases.build("poiseuille", rheology="herschel_bulkley", viscosity_max=0.05)
+    assert model.viscous_implicit and model.time_step() == model.config["dt_max"]
+    explicit, _ = cases.build("poiseuille", rheology="herschel_bulkley", viscosity_max=0.05,
+                              viscous_integration="explicit")
+    l0 = explicit.l0
+    assert explicit.time_step() == pytest.approx(0.2 * l0**2 * 1000.0 / 0.05, rel=1e-12)
+
+
+def test_herschel_bulkley_channel_reaches_its_plug_flow(tmp_path):
+    """From rest to the steady Herschel-Bulkley profile at L/20 (the validation case's
+    fluid; 0.4 s, 400 steps): RRMSE 0.049 measured at 1 s, and the apparent viscosity is
+    written to the output frames."""
+    import mpsimplicit
+    from mpsimplicit.cases import poiseuille
+    from validation.viscoplastic import FLUID_SETTINGS
+
+    res = mpsimplicit.run("poiseuille", out=tmp_path, t_end=0.4, output_interval=0.1,
+                          **FLUID_SETTINGS)
+    m = poiseuille.compare(res)
+    print(m)
+    assert m["final_rrmse"] < 0.06
+    fr = res[-1]
+    nu = fr.fields["nu_app"][fr.kind == 0]
+    assert nu.max() == pytest.approx(FLUID_SETTINGS["viscosity_max"] / 1000.0)
+    assert nu.min() < 0.2 * nu.max()
+
+
+def test_viscoplastic_restart_is_bitwise_identical(tmp_path):
+    """The apparent viscosity is recomputed from the state at every step, so a restart of
+    a Herschel-Bulkley run (implicit viscous term) repeats it bit for bit, its output
+    field included."""
+    from mpsimplicit import Simulation, read
+    from validation.viscoplastic import FLUID_SETTINGS
+
+    kw = dict(FLUID_SETTINGS, l0=1e-3 / 12, output_interval=0.05)
+    m, c = cases.build("poiseuille", t_end=0.2, **kw)
+    Simulation(m, 0.2, 0.05, path=tmp_path / "A" / "p.h5", case="poiseuille", config=c).run()
+    m, c = cases.build("poiseuille", t_end=0.1, **kw)
+    Simulation(m, 0.1, 0.05, path=tmp_path / "B" / "p.h5", case="poiseuille", config=c).run()
+    Simulation.restart(tmp_path / "B" / "p.checkpoint.h5", t_end=0.2).run()
+    fa, fb = read(tmp_path / "A" / "p.h5")[-1], read(tmp_path / "B" / "p.h5")[-1]
+    for k in ("x", "u", "p"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    assert np.array_equal(fa.fields["nu_app"], fb.fields["nu_app"])
