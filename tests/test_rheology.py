@@ -122,7 +122,6 @@ def test_strain_rate_mirrors_the_wall_velocity():
 def test_implicit_viscous_step_is_spd_and_tends_to_the_explicit_one(variable):
     """The backward-Euler matrix is symmetric with a dominant positive diagonal, and for a
     small dt its acceleration equals the explicit one's to O(dt)."""
-    import scipy.sparse as sp
 
     model, _ = _plates(re_laplacian=3.0)
     s = model.state
@@ -145,22 +144,10 @@ def test_implicit_viscous_step_is_spd_and_tends_to_the_explicit_one(variable):
                                         out, d_min=0.5 * model.l0, rtol=1e-13)
         errs.append(np.abs(out[fluid] - explicit[fluid]).max() / scale)
     assert errs[1] < 2e-3 and errs[0] / errs[1] > 8       # first order in dt
-    # the matrix, rebuilt through the same kernels
-    captured = {}
-    real = viscosity.cg
-
-    def spy(a, b, **kw):
-        captured["a"] = a
-        return real(a, b, **kw)
-
-    viscosity.cg = spy
-    try:
-        viscosity.implicit_acceleration(model.geometry(), s.u, nu, model.weight,
-                                        model.c_laplacian, fluid, s.kind, model.walls, 1e-3,
-                                        f, np.zeros_like(s.u), d_min=0.5 * model.l0)
-    finally:
-        viscosity.cg = real
-    a = sp.csr_matrix(captured["a"])
+    # the matrix
+    a, _ = viscosity.implicit_system(model.geometry(), s.u, nu, model.weight,
+                                     model.c_laplacian, fluid, s.kind, model.walls, 1e-3, f,
+                                     d_min=0.5 * model.l0)
     assert abs(a - a.T).max() <= 1e-14 * abs(a).max()
     diag = a.diagonal()
     off = np.asarray(abs(a).sum(axis=1)).ravel() - diag

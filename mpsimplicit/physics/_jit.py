@@ -3,6 +3,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import ROW_CHUNK, chunk_end, disp, disp_vector, n_chunks, staged_row
+from ..pressure.implicit._pcg import _dot, _spmv
 from ..weights._jit import weight
 
 
@@ -345,3 +346,84 @@ def implicit_viscous_fill(rows, fmap, x, u, plane, depth, point, normal, d_min, 
                     rhs[r, a] += a_ij * u[j, a]
         cols[start[r]] = r
         vals[start[r]] = diag
+
+
+@njit(cache=True, parallel=True)
+def _spmv_columns(ptr, idx, val, x, y, active):
+    """``y[:, c] = A x[:, c]`` for the columns with ``active[c]``, the matrix read once."""
+    d = x.shape[1]
+    for i in prange(y.shape[0]):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for k in range(ptr[i], ptr[i + 1]):
+            v = val[k]
+            j = idx[k]
+            s0 += v * x[j, 0]
+            if d > 1:
+                s1 += v * x[j, 1]
+            if d > 2:
+                s2 += v * x[j, 2]
+        if active[0]:
+            y[i, 0] = s0
+        if d > 1 and active[1]:
+            y[i, 1] = s1
+        if d > 2 and active[2]:
+            y[i, 2] = s2
+
+
+@njit(cache=True)
+def _column_dot(a, b, c):
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i, c] * b[i, c]
+    return s
+
+
+@njit(cache=True)
+def jacobi_pcg(ptr, idx, val, b, x, rtol, maxiter, work):
+    """Conjugate gradients with the Jacobi preconditioner for each column of ``b`` (m, d;
+    d <= 3), from ``x`` (m, d; overwritten with the solution), until
+    ``||b_c - A x_c|| <= rtol ||b_c||`` for every column (a zero column gives 0). The
+    columns are independent CG runs advanced in step, so that each iteration reads the
+    matrix once for all of them; a converged column stops. ``A`` is CSR with its diagonal
+    first in every row (:func:`implicit_viscous_fill`). ``work``: (4, m, d) scratch. Dots
+    are summed in order, so the result does not depend on the thread count. Returns the
+    largest iteration count, or -1 if a column did not converge in ``maxiter``."""
+    m, d = b.shape
+    r, z, p, q = work[0], work[1], work[2], work[3]
+    active = np.zeros(3, dtype=np.bool_)
+    goal = np.zeros(3)
+    rz = np.zeros(3)
+    for c in range(d):
+        active[c] = True
+    _spmv_columns(ptr, idx, val, x, q, active)
+    for c in range(d):
+        goal[c] = rtol * np.sqrt(_column_dot(b, b, c))
+        for i in range(m):
+            r[i, c] = b[i, c] - q[i, c]
+            z[i, c] = r[i, c] / val[ptr[i]]
+            p[i, c] = z[i, c]
+        rz[c] = _column_dot(r, z, c)
+        active[c] = np.sqrt(_column_dot(r, r, c)) > goal[c]
+    it = 0
+    while active[0] or active[1] or active[2]:
+        if it == maxiter:
+            return -1
+        _spmv_columns(ptr, idx, val, p, q, active)
+        for c in range(d):
+            if not active[c]:
+                continue
+            alpha = rz[c] / _column_dot(p, q, c)
+            for i in range(m):
+                x[i, c] += alpha * p[i, c]
+                r[i, c] -= alpha * q[i, c]
+                z[i, c] = r[i, c] / val[ptr[i]]
+            rz_new = _column_dot(r, z, c)
+            beta = rz_new / rz[c]
+            rz[c] = rz_new
+            for i in range(m):
+                p[i, c] = z[i, c] + beta * p[i, c]
+            active[c] = np.sqrt(_column_dot(r, r, c)) > goal[c]
+        it += 1
+    return it

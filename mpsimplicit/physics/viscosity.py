@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import cg
 
 from .. import operators as ops
 from ..weights._jit import pair_laplacian_kernel
@@ -98,20 +97,20 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
     return out
 
 
-def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float,
-                          body_force, out, wall_velocity: str = "no_slip",
-                          d_min: float = 0.0, lap_kind: int = 0,
-                          lap_coef: float | None = None, rtol: float = 1e-10,
-                          maxiter: int = 1000):
-    """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
-    ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
-    ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
-    array (harmonic pair mean). The operator is the explicit one's, with the same wall
-    treatment (``wall_velocity``, the no-slip extension of Morris et al. 1997, taken on the
-    unknown velocity); the matrix is symmetric positive definite, solved per component by
-    conjugate gradients with a Jacobi preconditioner to ``rtol`` (from ``u`` as the first
-    guess). No limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity
-    costs CG iterations instead of steps. Returns the largest iteration count."""
+def implicit_system(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, body_force,
+                    **kw):
+    """The backward-Euler viscous system of :func:`implicit_acceleration` for the
+    ``rows`` (keywords as there): ``(A, rhs)`` with ``A`` a SciPy CSR matrix (diagonal
+    first in every row) and ``rhs`` (rows, d), ``A u* = rhs``."""
+    start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
+                                              dt, body_force, **kw)
+    return sp.csr_matrix((vals, cols, start), shape=(rhs.shape[0],) * 2), rhs
+
+
+def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, body_force,
+                     wall_velocity: str = "no_slip", d_min: float = 0.0, lap_kind: int = 0,
+                     lap_coef: float | None = None):
+    """The CSR arrays ``(indptr, indices, data)`` of the system and its ``rhs``."""
     n, d = geom.x.shape
     coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
     rows = np.asarray(rows, dtype=np.uint32)
@@ -128,32 +127,47 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     kval = geom.pair_scratch()
     pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
                           weight.code, int(lap_kind), kval)
-    counts = np.empty(rows.size, dtype=np.int64)
+    counts = np.empty(rows.size, dtype=np.int32)
     _jit.implicit_viscous_count(rows, fmap, geom.indptr, geom.indices, kval, counts)
-    start = np.zeros(rows.size + 1, dtype=np.int64)
+    start = np.zeros(rows.size + 1, dtype=np.int32)
     np.cumsum(counts, out=start[1:])
-    cols = np.empty(start[-1], dtype=np.int64)
+    cols = np.empty(start[-1], dtype=np.int32)
     vals = np.empty(start[-1])
-    u_rows = u[rows]
-    rhs = u_rows + dt * np.asarray(body_force, dtype=float)
+    rhs = u[rows] + dt * np.asarray(body_force, dtype=float)
     _jit.implicit_viscous_fill(rows, fmap, geom.x, u, plane, depth, point, normal,
                                float(d_min), geom.indptr, geom.indices, kval, coef, mu,
                                float(dt), start, cols, vals, rhs)
-    a = sp.csr_matrix((vals, cols, start), shape=(rows.size, rows.size))
-    jacobi = sp.diags(1.0 / vals[start[:-1]])
-    worst = 0
-    for c in range(d):
-        its = [0]
+    return start, cols, vals, rhs
 
-        def count(_):
-            its[0] += 1
 
-        sol, info = cg(a, rhs[:, c], x0=u_rows[:, c], rtol=rtol, atol=0.0,
-                       maxiter=maxiter, M=jacobi, callback=count)
-        if info != 0:
-            raise RuntimeError(f"the implicit viscous solve (component {c}) did not reach "
-                               f"rtol = {rtol:g} in {maxiter} CG iterations: the viscosity "
-                               f"cap or dt is extreme (dt = {dt:g} s)")
-        out[rows, c] = (sol - u_rows[:, c]) / dt
-        worst = max(worst, its[0])
-    return worst
+def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float,
+                          body_force, out, wall_velocity: str = "no_slip",
+                          d_min: float = 0.0, lap_kind: int = 0,
+                          lap_coef: float | None = None, rtol: float = 1e-8,
+                          maxiter: int = 1000):
+    """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
+    ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
+    ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
+    array (harmonic pair mean). The operator is the explicit one's, with the same wall
+    treatment (``wall_velocity``, the no-slip extension of Morris et al. 1997, taken on the
+    unknown velocity); the matrix (:func:`implicit_system`) is symmetric positive
+    definite, solved per component by compiled conjugate gradients with a Jacobi
+    preconditioner to ``rtol`` (from ``u`` as the first guess; ``_jit.jacobi_pcg``; 1e-8,
+    the PPE's tolerance, far below the step's O(dt) error). No
+    limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity costs CG
+    iterations instead of steps. Returns the largest iteration count."""
+    rows = np.asarray(rows, dtype=np.uint32)
+    start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
+                                              dt, body_force, wall_velocity=wall_velocity,
+                                              d_min=d_min, lap_kind=lap_kind,
+                                              lap_coef=lap_coef)
+    u_rows = u[rows]
+    sol = u_rows.copy()
+    its = _jit.jacobi_pcg(start, cols, vals, rhs, sol, float(rtol), int(maxiter),
+                          np.empty((4,) + u_rows.shape))
+    if its < 0:
+        raise RuntimeError(f"the implicit viscous solve did not reach rtol = {rtol:g} in "
+                           f"{maxiter} CG iterations: the viscosity cap or dt is extreme "
+                           f"(dt = {dt:g} s)")
+    out[rows] = (sol - u_rows) / dt
+    return its
