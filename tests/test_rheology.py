@@ -206,3 +206,44 @@ def test_viscoplastic_restart_is_bitwise_identical(tmp_path):
     for k in ("x", "u", "p"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     assert np.array_equal(fa.fields["nu_app"], fb.fields["nu_app"])
+
+
+def test_wall_mirror_and_implicit_step_in_3d():
+    """3D: a shear u = (G z, 0, 0) above the tank floor has strain rate G to 1e-10 at the
+    particles clear of the side walls, and the implicit viscous step (three components in
+    step) agrees with the explicit one to O(dt) on a random field."""
+    model, _ = cases.build("hydrostatic", dim=3, l0=0.02, water_depth=0.16, tank_width=0.24,
+                           tank_depth=0.24, tank_height=0.2)
+    model.update_neighbors()
+    s = model.state
+    fluid = model.fluid_rows
+    G = 2.0
+    s.u[:] = 0.0
+    s.u[fluid, 0] = G * s.x[fluid, 2]
+    x = s.x[fluid]
+    clear = fluid[np.all((x[:, :2] > 3.5 * model.l0) & (x[:, :2] < 0.24 - 3.5 * model.l0),
+                         axis=1) & (x[:, 2] < 0.16 - 3.5 * model.l0)]
+    assert clear.size > 50
+    mirror = viscosity.wall_mirror(s.x, s.kind, model.walls, "no_slip", 0.5 * model.l0)
+    g = ops.strain_rate(model.geometry(), s.u, model.weight, model.c_gradient, rows=clear,
+                        wall_mirror=mirror)
+    assert np.max(np.abs(g[clear] - G)) < 1e-10 * G
+    rng = np.random.default_rng(5)
+    s.u[fluid] = rng.normal(size=(fluid.size, 3)) * 1e-2
+    # no body force: backward Euler's wall drag on the body force's own increment is
+    # O(dt) too, but not small beside a viscous term this weak
+    f = np.zeros(3)
+    explicit = np.zeros_like(s.u)
+    viscosity.acceleration(model.geometry(), s.u, 1e-6, model.weight, model.c_laplacian,
+                           fluid, explicit, kind=s.kind, walls=model.walls,
+                           wall_velocity="no_slip", d_min=0.5 * model.l0)
+    explicit[fluid] += f
+    errs = []
+    for dt in (1e-2, 1e-3):
+        out = np.zeros_like(s.u)
+        viscosity.implicit_acceleration(model.geometry(), s.u, 1e-6, model.weight,
+                                        model.c_laplacian, fluid, s.kind, model.walls, dt, f,
+                                        out, d_min=0.5 * model.l0, rtol=1e-13)
+        errs.append(np.abs(out[fluid] - explicit[fluid]).max()
+                    / np.abs(explicit[fluid]).max())
+    assert errs[1] < 1e-3 and errs[0] / errs[1] > 8
