@@ -114,10 +114,12 @@ class Model:
         if self.rheology == "herschel_bulkley":
             if cfg["viscosity_max"] <= 0:
                 raise ConfigError("rheology = 'herschel_bulkley' needs viscosity_max > 0 "
-                                  "[Pa s], the cap of the apparent viscosity: e.g. 100-1000 "
-                                  "times the viscosity of the sheared fluid (the explicit "
-                                  "viscous term limits dt <= visc_number l0^2 rho / "
-                                  "viscosity_max)")
+                                  "[Pa s], the cap of the apparent viscosity where the fluid "
+                                  "is nearly rigid: e.g. 10-1000 times the apparent "
+                                  "viscosity of the sheared fluid (a larger cap costs CG "
+                                  "iterations of the implicit viscous step; with "
+                                  "viscous_integration = 'explicit', dt <= visc_number l0^2 "
+                                  "rho / viscosity_max)")
             self.hb = {"rho": self.rho, "consistency": cfg["hb_consistency"],
                        "index": cfg["hb_index"], "yield_stress": cfg["yield_stress"],
                        "friction_angle": cfg["friction_angle"],

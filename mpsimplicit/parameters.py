@@ -134,7 +134,9 @@ SOURCE_NAMES = ("koshizuka_oka", "tanaka_masunaga", "khayyer_gotoh")
 SOLVER = [
     P("l0", "float", 0.01, "m", "initial particle spacing", 0.0, low_open=True),
     P("rho", "float", 1000.0, "kg/m^3", "fluid density", 0.0, low_open=True),
-    P("nu", "float", 1.0e-6, "m^2/s", "kinematic viscosity", 0.0),
+    P("nu", "float", 1.0e-6, "m^2/s",
+      "kinematic viscosity (a Newtonian fluid; a herschel_bulkley rheology sets its own)",
+      0.0),
     P("body_force", "vector", [0.0, -9.81], "m/s^2",
       "body force per unit mass (gravity, a driving force, or gravity tilted for a slope); "
       "one component per dimension"),
