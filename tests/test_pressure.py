@@ -524,3 +524,25 @@ def test_hierarchy_build_holds_blas_to_one_thread_and_restores_it(monkeypatch):
         solver.Hierarchy(system.A)
         assert blas_threads() == before
     assert seen and all(t == 1 for t in seen[0])
+
+
+def test_coarse_inverse_cholesky_and_singular_fallback():
+    """The coarsest level's inverse: Cholesky's for a definite matrix (equal to the
+    inverse), the pseudo-inverse for a singular one (a closed domain's Laplacian, whose
+    null space is the constant)."""
+    import scipy.linalg
+
+    from mpsimplicit.pressure.implicit.solver import coarse_inverse
+
+    rng = np.random.default_rng(2)
+    b = rng.normal(size=(60, 60))
+    spd = b @ b.T + 60 * np.eye(60)
+    inv = coarse_inverse(spd)
+    assert np.allclose(inv @ spd, np.eye(60), atol=1e-12) and np.array_equal(inv, inv.T)
+    n = 40                                   # 1D Neumann Laplacian: singular, rank n - 1
+    lap = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
+    lap[0, 0] = lap[-1, -1] = 1.0
+    pinv = coarse_inverse(lap)
+    assert np.allclose(pinv, scipy.linalg.pinvh(lap), atol=1e-10)
+    assert np.abs(pinv @ np.ones(n)).max() < 1e-10
+    assert coarse_inverse(np.zeros((0, 0))).shape == (0, 0)

@@ -247,3 +247,24 @@ def test_wall_mirror_and_implicit_step_in_3d():
         errs.append(np.abs(out[fluid] - explicit[fluid]).max()
                     / np.abs(explicit[fluid]).max())
     assert errs[1] < 1e-3 and errs[0] / errs[1] > 8
+
+
+def test_viscoplastic_dam_break_with_sps_runs(tmp_path):
+    """A Bingham column with SPS-LES on top: both viscosities are written, the apparent
+    one lies between the Bingham law's sheared values and the cap, and a yield stress of
+    half the column's base pressure holds the column (it spreads much less than water)."""
+    import mpsimplicit
+
+    kw = dict(l0=0.146 / 15, t_end=0.3, output_interval=0.1, turbulence="sps")
+    mud = mpsimplicit.run("dam-break", out=tmp_path / "mud", rheology="herschel_bulkley",
+                          hb_index=1.0, hb_consistency=1.0, yield_stress=1400.0,
+                          viscosity_max=500.0, **kw)
+    water = mpsimplicit.run("dam-break", out=tmp_path / "water", **kw)
+    fr = mud[-1]
+    f = fr.kind == 0
+    assert set(fr.fields) >= {"nu_t", "nu_app"}
+    nu = fr.fields["nu_app"][f]
+    assert np.all(np.isfinite(nu)) and nu.min() >= 1.0 / 1000.0 and nu.max() <= 0.5 + 1e-12
+    spread = lambda r: r[-1].x[r[-1].kind == 0, 0].max()                 # noqa: E731
+    assert spread(mud) < 0.146 + 0.5 * (spread(water) - 0.146)
+    assert mud.status == "finished"
