@@ -268,3 +268,18 @@ def test_viscoplastic_dam_break_with_sps_runs(tmp_path):
     spread = lambda r: r[-1].x[r[-1].kind == 0, 0].max()                 # noqa: E731
     assert spread(mud) < 0.146 + 0.5 * (spread(water) - 0.146)
     assert mud.status == "finished"
+
+
+def test_newtonian_poiseuille_with_the_implicit_viscous_step(tmp_path):
+    """A Newtonian run may take the implicit step too: the transient Poiseuille flow at
+    L/20 to t = 0.1 s in 100 steps (dt_max, no viscous limit), against the series
+    solution. Measured: RRMSE 0.0078 (explicit: 0.0099 in 200 steps)."""
+    import mpsimplicit
+    from mpsimplicit.cases import poiseuille
+
+    res = mpsimplicit.run("poiseuille", out=tmp_path, t_end=0.1, output_interval=0.05,
+                          viscous_integration="implicit")
+    m = poiseuille.compare(res)
+    print(m)
+    assert m["final_rrmse"] < 0.02
+    assert len(res.diagnostics["cg_iterations"]) == 100
