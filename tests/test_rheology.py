@@ -283,3 +283,16 @@ def test_newtonian_poiseuille_with_the_implicit_viscous_step(tmp_path):
     print(m)
     assert m["final_rrmse"] < 0.02
     assert len(res.diagnostics["cg_iterations"]) == 100
+
+
+def test_an_unconverged_viscous_solve_stops_the_run_with_a_diagnostic():
+    from mpsimplicit.errors import BlowUpError
+
+    model, _ = _plates()
+    s = model.state
+    s.u[model.fluid_rows] = np.random.default_rng(1).normal(size=(model.fluid_rows.size, 2))
+    with pytest.raises(BlowUpError, match="implicit viscous solve"):
+        viscosity.implicit_acceleration(model.geometry(), s.u, 1.0, model.weight,
+                                        model.c_laplacian, model.fluid_rows, s.kind,
+                                        model.walls, 1.0, np.zeros(2), np.zeros_like(s.u),
+                                        d_min=0.5 * model.l0, maxiter=2)

@@ -30,6 +30,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import operators as ops
+from ..errors import BlowUpError
 from ..weights._jit import pair_laplacian_kernel
 from . import _jit
 
@@ -166,8 +167,8 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     its = _jit.jacobi_pcg(start, cols, vals, rhs, sol, float(rtol), int(maxiter),
                           np.empty((4,) + u_rows.shape))
     if its < 0:
-        raise RuntimeError(f"the implicit viscous solve did not reach rtol = {rtol:g} in "
-                           f"{maxiter} CG iterations: the viscosity cap or dt is extreme "
-                           f"(dt = {dt:g} s)")
+        raise BlowUpError(f"the implicit viscous solve did not reach rtol = {rtol:g} in "
+                          f"{maxiter} CG iterations (dt = {dt:g} s): lower viscosity_max "
+                          f"or dt_max, or look for particles that left the flow")
     out[rows] = (sol - u_rows) / dt
     return its
