@@ -296,3 +296,23 @@ def test_an_unconverged_viscous_solve_stops_the_run_with_a_diagnostic():
                                         model.c_laplacian, model.fluid_rows, s.kind,
                                         model.walls, 1.0, np.zeros(2), np.zeros_like(s.u),
                                         d_min=0.5 * model.l0, maxiter=2)
+
+
+def test_inclined_layer_solution():
+    """The film on an incline: the Newtonian film (Nusselt), the plug of a Bingham layer,
+    the Mohr-Coulomb yield as a reduced slope, and no flow at or below the friction angle."""
+    h, rho, g, th = 0.05, 1000.0, 9.81, 10.0
+    y = np.linspace(0, h, 101)
+    s = math.sin(math.radians(th))
+    newton = rheology.inclined_layer(y, h, rho, g, th, 1.0, 1.0, 0.0)
+    assert np.allclose(newton, rho * g * s / 1.0 * (h * y - y**2 / 2), rtol=1e-12, atol=0)
+    u = rheology.inclined_layer(y, h, rho, g, th, 10.0, 1.0, 20.0)
+    plug = y >= h - 20.0 / (rho * g * s)
+    assert np.ptp(u[plug]) < 1e-15 and u[0] == 0 and u.max() == u[plug][0]
+    # a friction angle acts as a smaller effective slope with the same cohesion (n = 1)
+    mc = rheology.inclined_layer(y, h, rho, g, th, 10.0, 1.0, 10.0, 5.0)
+    gp = rho * g * (s - math.cos(math.radians(th)) * math.tan(math.radians(5.0)))
+    excess = np.maximum(gp * (h - y) - 10.0, 0.0)
+    assert np.allclose(mc, ((gp * h - 10.0) ** 2 - excess**2) / (2 * gp * 10.0),
+                       rtol=1e-12, atol=1e-15)
+    assert not rheology.inclined_layer(y, h, rho, g, th, 10.0, 1.0, 0.0, th).any()

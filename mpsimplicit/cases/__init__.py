@@ -8,9 +8,9 @@ docstring line says what it is and how long it runs.
 from __future__ import annotations
 
 from ..parameters import SOLVER, ConfigError, validate
-from . import dam_break, flume, hydrostatic, poiseuille
+from . import dam_break, flume, hydrostatic, incline, poiseuille
 
-CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume)}
+CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume, incline)}
 
 
 def get_case(name: str):

@@ -74,3 +74,27 @@ def plane_poiseuille(y, force: float, rho: float, gap: float, consistency: float
     here = np.maximum(g * s - yield_stress, 0.0)
     u = index / ((index + 1.0) * g * consistency ** (1.0 / index)) * (wall**a - here**a)
     return np.sign(force) * u
+
+
+def inclined_layer(y, depth: float, rho: float, g: float, angle: float, consistency: float,
+                   index: float, yield_stress: float, friction_angle: float = 0.0):
+    """Steady velocity ``u(y)`` [m/s] of an (unregularised) Herschel-Bulkley layer of
+    ``depth`` flowing down a plane inclined at ``angle`` (degrees), ``y`` measured from the
+    bed (no slip) to the free surface, with the Mohr-Coulomb yield
+    ``tau_y = c + p tan(phi)`` on the hydrostatic pressure ``p = rho g cos(angle) (h - y)``.
+
+    The shear stress is ``rho g sin(angle) (h - y)``, so the excess over the yield stress is
+    ``G' (h - y) - c`` with ``G' = rho g (sin(angle) - cos(angle) tan(phi))``: a rigid plug
+    from ``h - c / G'`` up to the surface, and below it the profile of
+    :func:`plane_poiseuille` with ``G'`` for ``rho F`` and ``h - y`` for ``|s|``. No flow
+    where ``G' h <= c`` (the friction angle at least the slope's included)."""
+    y = np.asarray(y, dtype=float)
+    th, ph = np.radians(angle), np.radians(friction_angle)
+    gp = rho * g * (np.sin(th) - np.cos(th) * np.tan(ph))
+    if gp <= 0.0:
+        return np.zeros_like(y)
+    a = (index + 1.0) / index
+    s = np.clip(depth - y, 0.0, depth)
+    base = max(gp * depth - yield_stress, 0.0)
+    here = np.maximum(gp * s - yield_stress, 0.0)
+    return index / ((index + 1.0) * gp * consistency ** (1.0 / index)) * (base**a - here**a)

@@ -1,0 +1,93 @@
+"""A viscoplastic layer flowing down an incline, periodic along the slope (steady film flow).
+
+A layer ``depth`` deep on a bed inclined at ``angle`` degrees, periodic along the bed over
+``length``, with a free surface; coordinates follow the bed (x along it, y normal to it),
+gravity tilted. The default fluid is a Bingham mud (k = 10 Pa s, tau_y = 20 Pa, implicit
+viscous step): from rest it reaches its plug flow in about 0.3 s; 1 s of flow at the
+default l0 = depth/20 runs in seconds. ``compare()`` returns the velocity profile against
+the exact Herschel-Bulkley (with Mohr-Coulomb yield) solution, ``inclined_layer``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..model import Boundary, Model
+from ..parameters import Parameter as P, solver_part
+from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+from ..physics.rheology import inclined_layer
+
+NAME = "incline"
+G = 9.81
+PARAMETERS = [
+    P("depth", "float", 0.05, "m", "layer depth h, normal to the bed", 0.0, low_open=True),
+    P("length", "float", 0.1, "m", "periodic length along the bed", 0.0, low_open=True),
+    P("angle", "float", 10.0, "deg", "bed inclination", 0.0, 90.0, high_open=True),
+]
+DEFAULTS = {"l0": 0.05 / 20, "t_end": 1.0, "output_interval": 0.05,
+            "rheology": "herschel_bulkley", "hb_consistency": 10.0, "hb_index": 1.0,
+            "yield_stress": 20.0, "viscosity_max": 1000.0}
+
+
+def _gravity(angle):
+    th = np.radians(angle)
+    return [G * np.sin(th), -G * np.cos(th)]
+
+
+def build(config: dict) -> Model:
+    l0, h, length = config["l0"], config["depth"], config["length"]
+    cfg = dict(config)
+    cfg["body_force"] = _gravity(config["angle"])
+    re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    nl = layers_needed(re_max, l0)
+    walls, planes = plates([length], h + (nl + 2) * l0, l0, nl)
+    bed = walls.take(np.flatnonzero(walls.x[:, 1] < 0))          # the lower plate only
+    layer = fluid_block([length, h], l0)
+    state = ParticleState.concatenate([bed, layer])
+    period_len = round(length / l0) * l0
+    pad = (nl + 2) * l0
+    boundary = Boundary(planes[:1], domain_lo=np.array([-pad, -pad]),
+                        domain_hi=np.array([period_len + pad, 4 * h + pad]),
+                        period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
+    return Model(state, boundary, solver_part(cfg), velocity_scale=_velocity_scale(cfg))
+
+
+def _velocity_scale(cfg) -> float:
+    u = steady(np.array([cfg["depth"]]), cfg)[0]
+    if cfg["rheology"] == "newtonian" and cfg["nu"] > 0:
+        th = np.radians(cfg["angle"])
+        u = G * np.sin(th) * cfg["depth"] ** 2 / (2 * cfg["nu"])
+    return max(float(u), np.sqrt(G * cfg["depth"]))
+
+
+def steady(y, config: dict):
+    """The exact steady profile of the case's fluid (a Newtonian one: ``n = 1``, ``k = rho
+    nu``, no yield)."""
+    hb = config["rheology"] == "herschel_bulkley"
+    return inclined_layer(y, config["depth"], config["rho"], G, config["angle"],
+                          config["hb_consistency"] if hb else config["rho"] * config["nu"],
+                          config["hb_index"] if hb else 1.0,
+                          config["yield_stress"] if hb else 0.0,
+                          config["friction_angle"] if hb else 0.0)
+
+
+def estimate_particles(config: dict) -> int:
+    """Particle count of ``build(config)`` (fluid + bed layers), without building it."""
+    l0 = config["l0"]
+    t = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
+    return int(config["length"] * (config["depth"] + t) / l0**2)
+
+
+def compare(results) -> dict:
+    """RRMSE of the fluid's along-bed velocity against the steady exact profile at every
+    frame (t > 0; the flow starts from rest, so only the late frames should match)."""
+    cfg = results.config
+    out = {"t": [], "rrmse": []}
+    for fr in results:
+        if fr.time <= 0:
+            continue
+        f = fr.kind == FLUID
+        ref = steady(fr.x[f, 1], cfg)
+        out["t"].append(fr.time)
+        out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
+    out["final_rrmse"] = out["rrmse"][-1]
+    return out
