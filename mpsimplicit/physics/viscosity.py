@@ -156,7 +156,8 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     preconditioner to ``rtol`` (from ``u`` as the first guess; ``_jit.jacobi_pcg``; 1e-8,
     the PPE's tolerance, far below the step's O(dt) error). No
     limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity costs CG
-    iterations instead of steps. Returns the largest iteration count."""
+    iterations instead of steps. ``body_force``: (d,) or one row per particle of
+    ``rows``. Returns the largest iteration count."""
     rows = np.asarray(rows, dtype=np.uint32)
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,

@@ -111,13 +111,21 @@ def explicit_acceleration(model, fluid, dt):
                                  model.nu_t, strain=strain)
         nu = nu + model.nu_t
     if model.viscous_implicit:
-        # backward Euler: the body force is part of the solve's right-hand side
+        # backward Euler on the velocity the body force and the last pressure gradient
+        # leave, the gradient then handed back for the projection. With the body force
+        # alone in the solve, a stiff viscosity damps near the walls the part of dt f that
+        # the pressure balances (gravity's normal component), and the PPE then finds too
+        # little pressure there (5-8% low at the bed of the viscoplastic incline)
+        grad = ops.gradient(model.geometry(), model.state.p, model.weight,
+                            model.c_gradient, rows=fluid, minimum=True,
+                            variant=model.gradient)[fluid] / model.rho
         viscosity.implicit_acceleration(model.geometry(), model.state.u, nu, model.weight,
                                         model.c_laplacian, fluid, model.state.kind,
-                                        model.walls, dt, model.body_force, acc,
+                                        model.walls, dt, model.body_force - grad, acc,
                                         wall_velocity=model.wall_velocity,
                                         d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                                         lap_coef=model.lap_coef)
+        acc[fluid] += grad
         return acc
     if model.nu > 0 or model.turbulence != "none" or strain is not None:
         viscosity.acceleration(model.geometry(), model.state.u, nu, model.weight,
