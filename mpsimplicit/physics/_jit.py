@@ -3,7 +3,6 @@ import numpy as np
 from numba import njit, prange
 
 from ..neighbors._jit import ROW_CHUNK, chunk_end, disp, disp_vector, n_chunks, staged_row
-from ..pressure.implicit._pcg import _dot, _spmv
 from ..weights._jit import weight
 
 

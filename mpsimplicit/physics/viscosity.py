@@ -110,13 +110,15 @@ def implicit_system(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, bo
 
 def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, body_force,
                      wall_velocity: str = "no_slip", d_min: float = 0.0, lap_kind: int = 0,
-                     lap_coef: float | None = None):
-    """The CSR arrays ``(indptr, indices, data)`` of the system and its ``rhs``."""
+                     lap_coef: float | None = None, mirror="find"):
+    """The CSR arrays ``(indptr, indices, data)`` of the system and its ``rhs``.
+    ``mirror``: :func:`wall_mirror`'s result when the caller has it (None: walls at rest)."""
     n, d = geom.x.shape
     coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
     rows = np.asarray(rows, dtype=np.uint32)
     mu = (np.asarray(nu, dtype=float) if np.ndim(nu) else np.full(n, float(nu)))
-    mirror = wall_mirror(geom.x, kind, walls, wall_velocity, d_min)
+    if isinstance(mirror, str):
+        mirror = wall_mirror(geom.x, kind, walls, wall_velocity, d_min)
     if mirror is None:
         plane, depth, point, normal = (np.full(n, -1, np.int64), np.zeros(n),
                                        np.zeros((1, d)), np.zeros((1, d)))
@@ -145,7 +147,7 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
                           body_force, out, wall_velocity: str = "no_slip",
                           d_min: float = 0.0, lap_kind: int = 0,
                           lap_coef: float | None = None, rtol: float = 1e-8,
-                          maxiter: int = 1000):
+                          maxiter: int = 1000, mirror="find"):
     """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
     ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
     ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
@@ -157,12 +159,13 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     the PPE's tolerance, far below the step's O(dt) error). No
     limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity costs CG
     iterations instead of steps. ``body_force``: (d,) or one row per particle of
-    ``rows``. Returns the largest iteration count."""
+    ``rows``. ``mirror``: :func:`wall_mirror`'s result when the caller has it, so that the
+    wall planes are not searched twice a step. Returns the largest iteration count."""
     rows = np.asarray(rows, dtype=np.uint32)
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,
                                               d_min=d_min, lap_kind=lap_kind,
-                                              lap_coef=lap_coef)
+                                              lap_coef=lap_coef, mirror=mirror)
     u_rows = u[rows]
     sol = u_rows.copy()
     its = _jit.jacobi_pcg(start, cols, vals, rhs, sol, float(rtol), int(maxiter),

@@ -95,6 +95,7 @@ def explicit_acceleration(model, fluid, dt):
     acc = np.zeros_like(model.state.u)
     nu = model.nu
     strain = None
+    mirror = "find"
     if model.rheology != "newtonian":
         mirror = viscosity.wall_mirror(model.state.x, model.state.kind, model.walls,
                                        model.wall_velocity, 0.5 * model.l0)
@@ -124,7 +125,7 @@ def explicit_acceleration(model, fluid, dt):
                                         model.walls, dt, model.body_force - grad, acc,
                                         wall_velocity=model.wall_velocity,
                                         d_min=0.5 * model.l0, lap_kind=model.lap_kind,
-                                        lap_coef=model.lap_coef)
+                                        lap_coef=model.lap_coef, mirror=mirror)
         acc[fluid] += grad
         return acc
     if model.nu > 0 or model.turbulence != "none" or strain is not None:
