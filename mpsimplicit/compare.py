@@ -47,6 +47,22 @@ def rrmse(sim, ref) -> float:
     return float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2)))
 
 
+def profile_rrmse(results, reference) -> dict:
+    """RRMSE of the fluid's x-velocity against ``reference(y, config)`` (the last
+    coordinate) at every frame with ``t > 0``: ``{"t", "rrmse", "final_rrmse"}``. For the
+    steady profiles of the channel cases, which a run from rest meets in its late frames."""
+    cfg = results.config
+    out = {"t": [], "rrmse": []}
+    for fr in results:
+        if fr.time <= 0:
+            continue
+        f = fr.kind == FLUID
+        out["t"].append(fr.time)
+        out["rrmse"].append(rrmse(fr.u[f, 0], reference(fr.x[f, -1], cfg)))
+    out["final_rrmse"] = out["rrmse"][-1] if out["rrmse"] else float("nan")
+    return out
+
+
 def interior(frame, cfg):
     """``(inner, n/n0)``: the fluid particles of ``frame`` with a full lattice count of
     neighbours within ``re_density`` (mask), and every particle's ``n/n0``."""

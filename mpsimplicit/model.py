@@ -16,6 +16,7 @@ from .errors import BlowUpError
 from .neighbors import NeighborList
 from .parameters import SOLVER, ConfigError, validate
 from .particles import FLUID, ParticleState
+from .physics.porous import PorousMedium
 from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
 from .time_integration import semi_implicit, timestep
@@ -134,6 +135,9 @@ class Model:
             raise ConfigError(f"wall_friction = {cfg['wall_friction']!r} needs the explicit "
                               "viscous term: set viscous_integration = 'explicit' (or "
                               "wall_friction = 'laminar')")
+        #: porous zones (``physics/porous.py``), None without them
+        self.porous = PorousMedium.from_config(cfg, d)
+        self.porous_surface_warned = False
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"],
@@ -226,8 +230,12 @@ class Model:
     def output_fields(self) -> dict:
         """Per-particle fields written to output frames beside x, u, p, kind and id:
         ``nu_t`` (SPS-LES) and ``nu_app`` (the apparent viscosity of a non-Newtonian
-        rheology, mu_app / rho) [m^2/s]."""
-        return {k: v for k, v in (("nu_t", self.nu_t), ("nu_app", self.nu_app))
+        rheology, mu_app / rho) [m^2/s]; ``porosity`` with porous zones (1 in clear
+        fluid)."""
+        porosity = (None if self.porous is None
+                    else self.porous.porosity_at(self.state.x))
+        return {k: v for k, v in (("nu_t", self.nu_t), ("nu_app", self.nu_app),
+                                  ("porosity", porosity))
                 if v is not None}
 
     def _take_fields(self, index):

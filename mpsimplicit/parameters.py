@@ -42,7 +42,8 @@ class Parameter:
         return f"{lo}{self.name}{hi}"
 
     TYPE_WORDS = {"float": "number", "int": "integer", "str": "string",
-                  "vector": "list of numbers", "points": "list of points (lists of numbers)"}
+                  "vector": "list of numbers", "points": "list of points (lists of numbers)",
+                  "boxes": "list of boxes (lists of 4 or 6 numbers)"}
 
     def parse(self, value, strict: bool = False):
         """Convert ``value`` and check it. ``strict`` (values from a case file): the value
@@ -103,6 +104,22 @@ class Parameter:
                     raise ValueError
                 pts.append([_number(c, strict) for c in pt])
             return pts
+        if self.type == "boxes":            # "[[x0, y0, x1, y1], ...]" or "x0,y0,x1,y1; ..."
+            if isinstance(value, str):
+                text = value.strip()
+                if text.startswith("["):
+                    value = json.loads(text)
+                else:
+                    value = [[s for s in box.split(",") if s.strip()]
+                             for box in text.split(";") if box.strip()]
+            if not isinstance(value, (list, tuple)):
+                raise TypeError
+            boxes = []
+            for box in value:
+                if not isinstance(box, (list, tuple)) or len(box) not in (4, 6):
+                    raise ValueError
+                boxes.append([_number(c, strict) for c in box])
+            return boxes
         raise TypeError
 
     def check(self, v):
@@ -196,6 +213,21 @@ SOLVER = [
       "viscous term in time: explicit (dt <= visc_number l0^2 / nu), implicit (backward "
       "Euler, a CG solve per component, no viscous limit) or auto (implicit for a "
       "non-Newtonian rheology, else explicit)", choices=("auto", "explicit", "implicit")),
+    P("porous", "str", "none", "-",
+      "porous zones (physics/porous.py): none, darcy (linear resistance, pore Reynolds "
+      "number below about 10) or darcy_forchheimer (with the quadratic term); particles "
+      "carry the discharge velocity (seed Ch. 5, Shao 2010), for saturated beds",
+      choices=("none", "darcy", "darcy_forchheimer")),
+    P("porous_zones", "boxes", [], "m",
+      "porous zones: boxes [[x_lo, y_lo, x_hi, y_hi], ...] (3D: six numbers, lower corner "
+      "then upper), fixed in space"),
+    P("porosity", "float", 0.4, "-", "porosity phi of the porous zones", 0.0, 1.0,
+      low_open=True),
+    P("permeability", "float", 0.0, "m^2",
+      "permeability K of the porous zones (required with porous zones)", 0.0),
+    P("forchheimer", "float", 0.0, "-",
+      "Forchheimer coefficient c_F of darcy_forchheimer (0: Ergun's 1.75 / sqrt(150 "
+      "phi^3))", 0.0),
     P("pressure", "str", "implicit", "-",
       "pressure model: implicit (PPE, semi-implicit MPS) or weakly_compressible (Tait EOS)",
       choices=("implicit", "weakly_compressible")),
@@ -280,6 +312,7 @@ SOLVER = [
 GROUPS = {
     "geometry": "case geometry and resolution",
     "fluid": "fluid properties and forcing",
+    "porous": "porous zones (Darcy-Forchheimer resistance)",
     "operators": "MPS operators and neighbour search",
     "pressure": "pressure model, PPE source and linear solver",
     "collisions": "particle collisions, wall bounce and particle shifting",
@@ -298,6 +331,8 @@ _GROUP_OF = {
     "rheology": "fluid", "hb_consistency": "fluid", "hb_index": "fluid",
     "yield_stress": "fluid", "friction_angle": "fluid", "papanastasiou_m": "fluid",
     "viscosity_max": "fluid", "viscous_integration": "fluid",
+    "porous": "porous", "porous_zones": "porous", "porosity": "porous",
+    "permeability": "porous", "forchheimer": "porous",
     "collision_distance": "collisions", "restitution": "collisions",
     "shifting": "collisions", "shifting_coefficient": "collisions",
     "shifting_surface": "collisions",

@@ -15,7 +15,8 @@ from .parameters import ConfigError
 from .particles import FLUID
 
 UNITS = {"pressure": "Pa", "speed": "m/s", "ux": "m/s", "uy": "m/s", "uz": "m/s",
-         "kind": "-", "id": "-", "nu_t": "m^2/s", "nu_app": "m^2/s"}
+         "kind": "-", "id": "-", "nu_t": "m^2/s", "nu_app": "m^2/s",
+         "porosity": "-"}
 
 
 def field_values(frame, name: str) -> np.ndarray:

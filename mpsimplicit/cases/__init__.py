@@ -8,9 +8,10 @@ docstring line says what it is and how long it runs.
 from __future__ import annotations
 
 from ..parameters import SOLVER, ConfigError, validate
-from . import dam_break, flume, hydrostatic, incline, poiseuille
+from . import dam_break, flume, hydrostatic, incline, poiseuille, porous_channel
 
-CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume, incline)}
+CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume, incline,
+                              porous_channel)}
 
 
 def get_case(name: str):

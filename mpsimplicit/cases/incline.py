@@ -13,7 +13,7 @@ import numpy as np
 
 from ..model import Boundary, Model
 from ..parameters import Parameter as P, solver_part
-from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+from ..particles import ParticleState, fluid_block, layers_needed, plates
 from ..physics.rheology import inclined_layer
 
 NAME = "incline"
@@ -80,14 +80,6 @@ def estimate_particles(config: dict) -> int:
 def compare(results) -> dict:
     """RRMSE of the fluid's along-bed velocity against the steady exact profile at every
     frame (t > 0; the flow starts from rest, so only the late frames should match)."""
-    cfg = results.config
-    out = {"t": [], "rrmse": []}
-    for fr in results:
-        if fr.time <= 0:
-            continue
-        f = fr.kind == FLUID
-        ref = steady(fr.x[f, 1], cfg)
-        out["t"].append(fr.time)
-        out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
-    out["final_rrmse"] = out["rrmse"][-1]
-    return out
+    from ..compare import profile_rrmse
+
+    return profile_rrmse(results, steady)

@@ -110,9 +110,10 @@ def implicit_system(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, bo
 
 def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, body_force,
                      wall_velocity: str = "no_slip", d_min: float = 0.0, lap_kind: int = 0,
-                     lap_coef: float | None = None, mirror="find"):
+                     lap_coef: float | None = None, mirror="find", drag=None):
     """The CSR arrays ``(indptr, indices, data)`` of the system and its ``rhs``.
-    ``mirror``: :func:`wall_mirror`'s result when the caller has it (None: walls at rest)."""
+    ``mirror``: :func:`wall_mirror`'s result when the caller has it (None: walls at rest).
+    ``drag``: (rows,) ``dt D`` of an implicit drag (porous zones), added to the diagonal."""
     n, d = geom.x.shape
     coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
     rows = np.asarray(rows, dtype=np.uint32)
@@ -140,6 +141,8 @@ def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, b
     _jit.implicit_viscous_fill(rows, fmap, geom.x, u, plane, depth, point, normal,
                                float(d_min), geom.indptr, geom.indices, kval, coef, mu,
                                float(dt), start, cols, vals, rhs)
+    if drag is not None:
+        vals[start[:-1]] += drag                  # the diagonal leads every row
     return start, cols, vals, rhs
 
 
@@ -147,7 +150,7 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
                           body_force, out, wall_velocity: str = "no_slip",
                           d_min: float = 0.0, lap_kind: int = 0,
                           lap_coef: float | None = None, rtol: float = 1e-8,
-                          maxiter: int = 1000, mirror="find"):
+                          maxiter: int = 1000, mirror="find", drag=None):
     """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
     ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
     ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
@@ -160,12 +163,15 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity costs CG
     iterations instead of steps. ``body_force``: (d,) or one row per particle of
     ``rows``. ``mirror``: :func:`wall_mirror`'s result when the caller has it, so that the
-    wall planes are not searched twice a step. Returns the largest iteration count."""
+    wall planes are not searched twice a step. ``drag``: (rows,) ``dt D``, an implicit
+    drag rate times ``dt`` on the diagonal (porous zones: ``u* (1 + dt D) - dt nu <lap u*>
+    = u + dt f``). Returns the largest iteration count."""
     rows = np.asarray(rows, dtype=np.uint32)
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,
                                               d_min=d_min, lap_kind=lap_kind,
-                                              lap_coef=lap_coef, mirror=mirror)
+                                              lap_coef=lap_coef, mirror=mirror,
+                                              drag=drag)
     u_rows = u[rows]
     sol = u_rows.copy()
     its = _jit.jacobi_pcg(start, cols, vals, rhs, sol, float(rtol), int(maxiter),

@@ -57,3 +57,39 @@ def max_speed2(rows, u):
         if s > best:
             best = s
     return best
+
+
+@njit(cache=True)
+def predict_damped(rows, u, x, acc, dt, drag):
+    """The prediction with an implicit drag: ``u_i = (u_i + dt a_i) / (1 + dt D_i)``,
+    then ``x_i += dt u_i``, for ``i`` in ``rows`` (porous zones)."""
+    d = x.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        f = 1.0 / (1.0 + dt * drag[i])
+        for k in range(d):
+            u[i, k] = (u[i, k] + dt * acc[i, k]) * f
+            x[i, k] += dt * u[i, k]
+
+
+@njit(cache=True)
+def correct_scaled(rows, u, x, grad, u_star, scale, c, dt):
+    """``u_i -= c scale_i grad_i``, then ``x_i += dt (u_i - u*_i)``, for ``i`` in
+    ``rows`` (porous zones: ``scale = phi / (1 + dt D)``)."""
+    d = x.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        ci = c * scale[i]
+        for k in range(d):
+            u[i, k] -= ci * grad[i, k]
+            x[i, k] += dt * (u[i, k] - u_star[i, k])
+
+
+@njit(cache=True)
+def add_scaled_body_force(rows, acc, f, scale):
+    """``a_i += scale_i f`` for ``i`` in ``rows`` (porous zones: ``scale = phi``)."""
+    d = acc.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        for k in range(d):
+            acc[i, k] += scale[i] * f[k]

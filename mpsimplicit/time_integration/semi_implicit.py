@@ -8,6 +8,7 @@ gradient, collisions, output) is shared.
 from __future__ import annotations
 
 import time
+import warnings
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -16,7 +17,7 @@ import numpy as np
 from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
-from ..particles import DUMMY
+from ..particles import DUMMY, FLUID
 from ..physics import collision, rheology, shifting, turbulence, viscosity
 from ..pressure.implicit import (SOURCES, SourceInputs, Truncation, assemble,
                                 detect_free_surface)
@@ -53,20 +54,30 @@ def step(model, dt: float) -> StepInfo:
         # the PPE's particles only: the source is read there (dummies take no part)
         n_old = (number_density(model, rows=np.flatnonzero(s.kind != DUMMY))
                  if model.source_needs_old_density else None)
-        acc = explicit_acceleration(model, fluid, dt)
-        u_star = predict(model, acc, dt, fluid)
+        # porous zones: (phi, D, c) at the step's start (physics/porous.py), else None
+        porous = (None if model.porous is None
+                  else model.porous.coefficients(s.x, s.u, dt))
+        acc = explicit_acceleration(model, fluid, dt, porous)
+        u_star = predict(model, acc, dt, fluid, porous)
     with phase(model, "neighbors"):
         # once the particles move about a skin in a step, this rebuild is the step's only
         # one (the correction moves them too little for the next step's): so it too stores
         # them in cell order, or the storage order decays with the flow
-        _, (u_star, n_old) = model.update_neighbors(reorder=True, carry=(u_star, n_old))
+        carry = (u_star, n_old) + (() if porous is None else porous)
+        _, carry = model.update_neighbors(reorder=True, carry=carry)
+        u_star, n_old = carry[:2]
+        porous = None if porous is None else carry[2:]
         fluid = model.fluid_rows
     with phase(model, "free_surface"):
         n_star, count, div_u = predicted_density(model)
         surface = free_surface(model, n_star, count)
+        if porous is not None and not model.porous_surface_warned:
+            warn_surface_in_porous_zone(model, surface)
     if model.pressure_model == "implicit":
         with phase(model, "assembly"):
             system, b = pressure_system(model, n_star, n_old, surface, dt, div_u)
+            if porous is not None:
+                b = b / porous[2][system.rows]      # the PPE for the density rho / c
         result = solve_pressure(model, system, b)
         n_unknowns = system.rows.size
     else:
@@ -74,7 +85,7 @@ def step(model, dt: float) -> StepInfo:
             result = state_equation_pressure(model, n_star, surface)
         n_unknowns = 0
     with phase(model, "correction"):
-        correct(model, dt, fluid, u_star)
+        correct(model, dt, fluid, u_star, None if porous is None else porous[2])
     with phase(model, "boundaries"):
         collide(model, dt, fluid)
     if model.shifting != "none":
@@ -89,9 +100,12 @@ def number_density(model, rows=None):
     return ops.number_density(model.geometry(), model.weight, model.c_density.re, rows=rows)
 
 
-def explicit_acceleration(model, fluid, dt):
+def explicit_acceleration(model, fluid, dt, porous=None):
     """Viscosity plus body force for the fluid particles (N, d); with an implicit viscous
-    term, the acceleration of its backward-Euler step of length ``dt``."""
+    term, the acceleration of its backward-Euler step of length ``dt``. ``porous``: the
+    step's ``(phi, D, c)`` in porous zones (``physics/porous.py``): the body force and the
+    pressure gradient scale with ``phi``, and an implicit viscous step takes the drag
+    ``D`` into its matrix (the explicit term leaves it to :func:`predict`)."""
     acc = np.zeros_like(model.state.u)
     nu = model.nu
     strain = None
@@ -120,13 +134,18 @@ def explicit_acceleration(model, fluid, dt):
         grad = ops.gradient(model.geometry(), model.state.p, model.weight,
                             model.c_gradient, rows=fluid, minimum=True,
                             variant=model.gradient)[fluid] / model.rho
+        force, drag = model.body_force - grad, None
+        if porous is not None:
+            phi, rate, c = (a[fluid] for a in porous)
+            force, drag = phi[:, None] * force, dt * rate
         viscosity.implicit_acceleration(model.geometry(), model.state.u, nu, model.weight,
                                         model.c_laplacian, fluid, model.state.kind,
-                                        model.walls, dt, model.body_force - grad, acc,
+                                        model.walls, dt, force, acc,
                                         wall_velocity=model.wall_velocity,
                                         d_min=0.5 * model.l0, lap_kind=model.lap_kind,
-                                        lap_coef=model.lap_coef, mirror=mirror)
-        acc[fluid] += grad
+                                        lap_coef=model.lap_coef, mirror=mirror, drag=drag)
+        # handed back as the projection will take it off: damped by the drag
+        acc[fluid] += grad if porous is None else c[:, None] * grad
         return acc
     if model.nu > 0 or model.turbulence != "none" or strain is not None:
         viscosity.acceleration(model.geometry(), model.state.u, nu, model.weight,
@@ -135,15 +154,38 @@ def explicit_acceleration(model, fluid, dt):
                                d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                                lap_coef=model.lap_coef, wall_friction=model.wall_friction,
                                nu_molecular=model.nu if strain is None else None)
-    _jit.add_body_force(fluid, acc, model.body_force)
+    if porous is None:
+        _jit.add_body_force(fluid, acc, model.body_force)
+    else:
+        _jit.add_scaled_body_force(fluid, acc, model.body_force, porous[0])
     return acc
 
 
-def predict(model, acc, dt, fluid):
-    """``u* = u + dt a``, ``x* = x + dt u*``; returns ``u*`` of all particles."""
+def predict(model, acc, dt, fluid, porous=None):
+    """``u* = u + dt a``, ``x* = x + dt u*``; returns ``u*`` of all particles. In porous
+    zones with the explicit viscous term, ``u* = (u + dt a) / (1 + dt D)`` (the implicit
+    drag; an implicit viscous step has it in its solve already)."""
     s = model.state
-    _jit.predict(fluid, s.u, s.x, acc, dt)
+    if porous is None or model.viscous_implicit:
+        _jit.predict(fluid, s.u, s.x, acc, dt)
+    else:
+        _jit.predict_damped(fluid, s.u, s.x, acc, dt, porous[1])
     return s.u.copy()
+
+
+def warn_surface_in_porous_zone(model, surface):
+    """Warn once if free-surface fluid particles lie inside a porous zone, where the
+    discharge-velocity form moves the surface too slowly (``physics/porous.py``)."""
+    s = model.state
+    k = model.porous.surface_inside(s.x, surface, s.kind == FLUID)
+    if k:
+        model.porous_surface_warned = True
+        warnings.warn(f"{k} free-surface particles are inside a porous zone: this porous "
+                      f"model carries the discharge velocity, so a free surface inside the "
+                      f"medium moves phi = {model.porous.porosity:g} times too slowly and "
+                      f"the water it holds is not corrected for the porosity (it is meant "
+                      f"for saturated, submerged beds; docs/method.md, 'Porous media')",
+                      RuntimeWarning, stacklevel=2)
 
 
 def predicted_density(model):
@@ -233,12 +275,16 @@ def state_equation_pressure(model, n_star, surface):
     return SolveResult(0, 0.0, True, 0.0, 0.0)
 
 
-def correct(model, dt, fluid, u_star):
-    """``u = u* - (dt/rho) grad p`` (minimum-pressure gradient), ``x += dt (u - u*)``."""
+def correct(model, dt, fluid, u_star, scale=None):
+    """``u = u* - (dt/rho) grad p`` (minimum-pressure gradient), ``x += dt (u - u*)``;
+    ``scale``: (N,) factor ``c = phi / (1 + dt D)`` of porous zones on the gradient."""
     s = model.state
     grad = ops.gradient(model.geometry(), s.p, model.weight, model.c_gradient, rows=fluid,
                         minimum=True, variant=model.gradient)
-    _jit.correct(fluid, s.u, s.x, grad, u_star, dt / model.rho, dt)
+    if scale is None:
+        _jit.correct(fluid, s.u, s.x, grad, u_star, dt / model.rho, dt)
+    else:
+        _jit.correct_scaled(fluid, s.u, s.x, grad, u_star, scale, dt / model.rho, dt)
 
 
 def collide(model, dt, fluid):

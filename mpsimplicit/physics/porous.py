@@ -1,0 +1,193 @@
+"""Porous media, macroscopic: Darcy-Forchheimer resistance on the discharge velocity.
+
+Named choices (``porous``): ``none``; ``darcy`` (the linear law, for a pore Reynolds
+number below about 10, seed Sec. 5.2.2); ``darcy_forchheimer`` (with the quadratic term).
+
+The form is the one of the seed's Chapter 5, after Huang et al. (2003), Shao (2010,
+Coastal Eng. 57:304-316) and the generalised model of Nithiarasu, Seetharamu &
+Sundararajan (1997, Int. J. Heat Mass Transfer 40:3955-3967). Particles carry the discharge
+(superficial) velocity ``u``, the pore velocity times the porosity ``phi``, and ``p`` is the
+pore (intrinsic) pressure. Per unit mass, for ``phi`` uniform in a zone::
+
+    du/dt = phi (g - grad p / rho) + nu lap u - (nu phi / K) u - (c_F phi / sqrt K) |u| u
+
+with the permeability ``K`` and, unless given, Ergun's ``c_F = 1.75 / sqrt(150 phi^3)``.
+In clear fluid ``phi = 1``, ``K = inf``: the Navier-Stokes equations. Multiplied by
+``rho / phi`` this is the Brinkman-Forchheimer equation with the effective viscosity
+``mu / phi``; at rest it is hydrostatic on both sides, and in the bulk of a zone a steady
+flow obeys Forchheimer's law ``f = (nu / K) u + (c_F / sqrt K) u^2``. (The ``phi^2`` on
+the Forchheimer term in some texts belongs to the same law written for the pore velocity.)
+
+Discretisation:
+
+- The resistance is integrated implicitly (backward Euler, its quadratic part lagged):
+  ``u^{n+1} = (u^n + dt (phi f + nu lap u - phi grad p / rho)) / (1 + dt D)``,
+  ``D = nu phi / K + c_F phi |u^n| / sqrt K``, so a stiff drag (``dt D >> 1``, the
+  usual case) sets no time-step limit and the steady state does not depend on ``dt``.
+  With the implicit viscous step ``dt D`` joins its matrix's diagonal.
+- The projection then moves ``u`` by ``-dt c grad p / rho`` with ``c = phi / (1 + dt D)``,
+  and the PPE row of a particle is the Koshizuka-Oka one for the density ``rho / c``
+  (its source divided by ``c``), the incompressibility condition of that update. The
+  form is exact inside a zone and first order across its boundary (``grad c`` is left
+  out).
+- The particle number density stays ``n0`` everywhere: ``div u = 0`` holds for the
+  discharge velocity, so particles moving with ``u`` stay evenly spread.
+
+The zones are boxes fixed in space; ``phi`` and ``K`` are the zone's at a particle's
+position at the start of each step (a sharp interface). The convective term inside a
+zone is ``(u . grad) u``, not ``(u . grad)(u / phi) / phi``: negligible where the
+resistance dominates, as in the seed's cases.
+
+Limitation: a free surface inside a zone moves with the discharge velocity, ``phi``
+times too slowly (the pore velocity sets its true speed), and the fluid a partly filled
+zone holds is counted as if it filled the pores and the matrix. The form is for saturated
+(submerged) porous beds, the seed's application. :meth:`PorousMedium.surface_inside`
+finds free-surface particles inside a zone; the step logs a warning the first time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..parameters import ConfigError
+
+MODELS = ("none", "darcy", "darcy_forchheimer")
+
+
+def ergun_forchheimer(porosity: float) -> float:
+    """Ergun's Forchheimer coefficient ``c_F = 1.75 / sqrt(150 phi^3)`` (Ergun 1952, Chem.
+    Eng. Prog. 48:89-94, in the ``c_F / sqrt(K)`` form of Nield & Bejan)."""
+    return 1.75 / np.sqrt(150.0 * porosity**3)
+
+
+@dataclass
+class PorousMedium:
+    """Porous zones (axis-aligned boxes) with one porosity, permeability and Forchheimer
+    coefficient.
+
+    zones : (Z, 2, d) lower and upper corners [m]; porosity : phi in (0, 1];
+    permeability : K [m^2]; forchheimer : c_F (0: the Darcy law alone); nu : kinematic
+    viscosity [m^2/s].
+    """
+
+    zones: np.ndarray
+    porosity: float
+    permeability: float
+    forchheimer: float
+    nu: float
+
+    @classmethod
+    def from_config(cls, cfg: dict, dim: int) -> "PorousMedium | None":
+        model = cfg["porous"]
+        if model == "none":
+            return None
+        zones = cfg["porous_zones"]
+        if not zones:
+            raise ConfigError(f"porous = {model!r} needs porous_zones: boxes [[x_lo, y_lo, "
+                              f"x_hi, y_hi], ...] in 2D ([x_lo, y_lo, z_lo, x_hi, y_hi, "
+                              f"z_hi] in 3D) [m]")
+        boxes = []
+        for z in zones:
+            if len(z) != 2 * dim:
+                raise ConfigError(f"porous_zones entry {z}: a {dim}D box needs {2 * dim} "
+                                  f"numbers, the lower corner then the upper one")
+            lo, hi = np.array(z[:dim], dtype=float), np.array(z[dim:], dtype=float)
+            if np.any(hi <= lo):
+                raise ConfigError(f"porous_zones entry {z}: the upper corner must exceed "
+                                  f"the lower one on every axis")
+            boxes.append((lo, hi))
+        if cfg["permeability"] <= 0:
+            raise ConfigError(f"porous = {model!r} needs permeability > 0 [m^2] (e.g. "
+                              f"5.5e-7 for the seed's gravel bed; Kozeny-Carman gives "
+                              f"K = d^2 phi^3 / (180 (1 - phi)^2) for grains of size d)")
+        if cfg["rheology"] != "newtonian":
+            raise ConfigError("porous zones with rheology = 'herschel_bulkley' are not "
+                              "built: the Darcy term needs one viscosity (use a newtonian "
+                              "fluid, or no porous zones)")
+        phi = cfg["porosity"]
+        c_f = 0.0
+        if model == "darcy_forchheimer":
+            c_f = cfg["forchheimer"] or ergun_forchheimer(phi)
+        return cls(np.array(boxes), phi, cfg["permeability"], float(c_f), cfg["nu"])
+
+    def inside(self, x) -> np.ndarray:
+        """(N,) True where a position lies in a zone."""
+        x = np.asarray(x)
+        out = np.zeros(x.shape[0], dtype=bool)
+        for lo, hi in self.zones:
+            out |= np.all((x >= lo) & (x < hi), axis=1)
+        return out
+
+    def porosity_at(self, x) -> np.ndarray:
+        """(N,) porosity at the positions: ``phi`` inside a zone, 1 outside."""
+        return np.where(self.inside(x), self.porosity, 1.0)
+
+    def resistance(self, x, u) -> np.ndarray:
+        """(N,) drag rate ``D = nu phi / K + c_F phi |u| / sqrt K`` [1/s] (0 outside)."""
+        inside = self.inside(x)
+        speed = np.sqrt(np.einsum("ij,ij->i", u, u))
+        d = (self.nu * self.porosity / self.permeability
+             + self.forchheimer * self.porosity * speed / np.sqrt(self.permeability))
+        return np.where(inside, d, 0.0)
+
+    def coefficients(self, x, u, dt: float):
+        """The step's per-particle ``(phi, D, c)``: porosity, drag rate and the pressure
+        coefficient ``c = phi / (1 + dt D)`` (1 in clear fluid)."""
+        phi = self.porosity_at(x)
+        drag = self.resistance(x, u)
+        return phi, drag, phi / (1.0 + dt * drag)
+
+    def surface_inside(self, x, surface, fluid_mask) -> int:
+        """How many free-surface fluid particles lie inside a zone (where this form
+        moves the surface too slowly; module docstring)."""
+        return int(np.count_nonzero(surface & fluid_mask & self.inside(x)))
+
+
+def _cosh_ratio(a, b):
+    """``cosh(a) / cosh(b)`` for ``0 <= a <= b`` without overflow."""
+    return np.exp(a - b) * (1.0 + np.exp(-2.0 * a)) / (1.0 + np.exp(-2.0 * b))
+
+
+def channel_over_porous_bed(y, depth: float, bed: float, porosity: float,
+                            permeability: float, force: float, nu: float):
+    """Steady laminar flow over and through a porous bed (the Darcy-Brinkman problem of
+    Poulikakos & Kazmierczak 1987, J. Heat Transfer 109:653-662, seed Sec. 5.4.2) in the
+    form :mod:`this module <mpsimplicit.physics.porous>` solves: ``u(y)`` [m/s].
+
+    A wall at ``y = 0``, the bed (porosity ``phi``, permeability ``K``) up to ``y = bed``,
+    clear fluid above it to a free surface (or symmetry plane, ``u' = 0``) at
+    ``y = depth``; driven by the force per unit mass ``force`` (``g S0``). Bed:
+    ``nu u'' - (nu phi / K) u + phi f = 0`` (Brinkman with ``mu_e = mu / phi``); clear:
+    ``nu u'' + f = 0``; ``u`` and ``mu u'`` continuous at the bed's top. With
+    ``s = sqrt(phi / K)``, ``U_D = f K / nu`` (Darcy's velocity) and ``G = f (depth -
+    bed) / nu`` (the clear layer's shear rate at the bed)::
+
+        u = U_D (1 - cosh(s (bed - y)) / cosh(s bed)) + G sinh(s y) / (s cosh(s bed))
+        u = u(bed) + f ((depth - bed)^2 - (y - depth)^2) / (2 nu)      (clear fluid)
+    """
+    y = np.asarray(y, dtype=float)
+    h, H = float(bed), float(depth)
+    s = np.sqrt(porosity / permeability) if h > 0 else 0.0
+    u_d = force * permeability / nu if h > 0 else 0.0
+    shear = force * (H - h) / nu
+
+    def porous_part(yy):
+        yy = np.clip(yy, 0.0, h)
+        sinh_ratio = (np.exp(s * (yy - h)) * (1.0 - np.exp(-2.0 * s * yy))
+                      / (1.0 + np.exp(-2.0 * s * h)))
+        return u_d * (1.0 - _cosh_ratio(s * (h - yy), s * h)) + shear * sinh_ratio / s
+
+    if h <= 0:
+        return force * (H**2 - (y - H) ** 2) / (2.0 * nu)
+    clear = porous_part(np.array(h)) + force * ((H - h) ** 2 - (y - H) ** 2) / (2.0 * nu)
+    return np.where(y < h, porous_part(y), clear)
+
+
+def forchheimer_velocity(force: float, nu: float, permeability: float, c_f: float) -> float:
+    """The uniform discharge velocity of Forchheimer's law, ``f = (nu / K) u + (c_F /
+    sqrt K) u^2`` (the bulk of a zone, far from walls and interfaces) [m/s]."""
+    a, b = c_f / np.sqrt(permeability), nu / permeability
+    if a == 0:
+        return force / b
+    return float((-b + np.sqrt(b * b + 4.0 * a * force)) / (2.0 * a))
