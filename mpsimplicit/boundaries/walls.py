@@ -25,6 +25,13 @@ class PlaneWalls:
         self.normal = np.array([p.normal for p in planes], dtype=float).reshape(-1, dim)
         self.lo = np.array([p.lo for p in planes], dtype=float).reshape(-1, dim)
         self.hi = np.array([p.hi for p in planes], dtype=float).reshape(-1, dim)
+        #: (P, d) tangential velocity of each wall surface (zeros: walls at rest)
+        self.velocity = np.array([p.velocity if p.velocity is not None else [0.0] * dim
+                                  for p in planes], dtype=float).reshape(-1, dim)
+        un = np.einsum("ij,ij->i", self.velocity, self.normal)
+        if np.any(np.abs(un) > 1e-12 * (1.0 + np.abs(self.velocity).max(initial=0.0))):
+            raise ValueError("a wall plane's velocity must lie along the plane (its normal "
+                             "component moves the wall, which planes cannot)")
         self.depth = float(depth)
 
     def bounce(self, state, rows, restitution: float):

@@ -2,15 +2,19 @@
 
 Body-force driven from rest; seconds to run at L/l0 = 20. The pressure problem has no free
 surface, so the Ikeda et al. (2001) compressibility term keeps the PPE definite. With
+``lid_velocity = U`` the upper plate slides along x at ``U`` (Couette flow, started from
+rest, with the body force on top of it if given). With
 ``rheology = herschel_bulkley`` the fluid is viscoplastic and ``compare`` measures the
 approach to its steady plug-flow profile.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..model import Boundary, Model
-from ..parameters import solver_part, Parameter as P
+from ..parameters import ConfigError, solver_part, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
 from ..physics.rheology import plane_poiseuille
 
@@ -18,6 +22,8 @@ NAME = "poiseuille"
 PARAMETERS = [
     P("gap", "float", 1.0e-3, "m", "distance L between the plates", 0.0, low_open=True),
     P("length", "float", 2.0e-3, "m", "periodic length along x", 0.0, low_open=True),
+    P("lid_velocity", "float", 0.0, "m/s",
+      "velocity of the upper plate along x (0: both plates at rest; Couette flow)"),
 ]
 DEFAULTS = {"l0": 1.0e-3 / 20, "body_force": [2.0e-4, 0.0], "t_end": 0.1,
             "output_interval": 0.01, "compressibility": 1.0e-6, "dt_max": 1.0e-3}
@@ -28,6 +34,14 @@ def build(config: dict) -> Model:
     re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
     nl = layers_needed(re_max, l0)
     walls, planes = plates([length], L, l0, nl)
+    U = config["lid_velocity"]
+    if U:
+        if config["rheology"] == "herschel_bulkley":
+            raise ConfigError("lid_velocity with rheology = 'herschel_bulkley' has no "
+                              "reference profile here: set lid_velocity = 0, or use a "
+                              "newtonian fluid")
+        planes[1] = replace(planes[1], velocity=(U, 0.0))
+        walls.u[walls.x[:, 1] > L / 2, 0] = U       # the upper plate's particles move too
     water = fluid_block([length, L], l0)
     state = ParticleState.concatenate([walls, water])
     period_len = round(length / l0) * l0
@@ -39,6 +53,7 @@ def build(config: dict) -> Model:
         u_max = float(steady_herschel_bulkley(np.array([L / 2]), config)[0])
     else:
         u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
+        u_max = max(u_max, abs(U))
     return Model(state, boundary, solver_part(config), velocity_scale=u_max or None)
 
 
@@ -49,14 +64,22 @@ def estimate_particles(config: dict) -> int:
     return int(config["length"] * (config["gap"] + 2 * t) / l0**2)
 
 
-def analytic(y, t, F, nu, L, terms: int = 200):
-    """Morris, Fox & Zhu (1997) series solution ``u(y, t)``; plates at ``y = 0, L``."""
+def analytic(y, t, F, nu, L, terms: int = 200, U: float = 0.0):
+    """Morris, Fox & Zhu (1997) series solution ``u(y, t)``; plates at ``y = 0, L``. With
+    ``U``, the upper plate moves at ``U`` from ``t = 0`` and the start-up Couette series
+    ``U y / L + (2 U / pi) sum_n (-1)^n / n sin(n pi y / L) exp(-n^2 pi^2 nu t / L^2)``
+    is added (the problem is linear)."""
     y = np.asarray(y, dtype=float)
     u = F / (2 * nu) * y * (L - y)
     for n in range(terms):
         k = 2 * n + 1
         u -= (4 * F * L**2 / (nu * np.pi**3 * k**3) * np.sin(k * np.pi * y / L)
               * np.exp(-(k**2) * np.pi**2 * nu * t / L**2))
+    if U:
+        u = u + U * y / L
+        for n in range(1, 2 * terms + 1):
+            u += (2 * U / np.pi * (-1) ** n / n * np.sin(n * np.pi * y / L)
+                  * np.exp(-(n**2) * np.pi**2 * nu * t / L**2))
     return u
 
 
@@ -81,7 +104,8 @@ def compare(results) -> dict:
             continue
         f = fr.kind == FLUID
         ref = (steady_herschel_bulkley(fr.x[f, 1], cfg) if viscoplastic
-               else analytic(fr.x[f, 1], fr.time, F, nu, L))
+               else analytic(fr.x[f, 1], fr.time, F, nu, L,
+                             U=cfg.get("lid_velocity", 0.0)))
         out["t"].append(fr.time)
         out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
     out["final_rrmse"] = out["rrmse"][-1]

@@ -165,12 +165,13 @@ def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, row
         # a 2-D plane array compiles the kernel without the extension
         plane, depth, point, normal, d_min = (np.zeros((1, 1), np.int64), np.zeros(1),
                                               np.zeros((1, d)), np.zeros((1, d)), 0.0)
+        wall_u = np.zeros((1, d))
     else:
         plane, depth, walls, d_min = wall_mirror
-        point, normal = walls.point, walls.normal
+        point, normal, wall_u = walls.point, walls.normal, walls.velocity
     _jit.strain_rate(_rows(rows, n), g.x, np.asarray(u, float), g.indptr, g.indices,
                      g.period, c.re, weight.code, d / c.n0, MIN_MOMENT_DET, out,
-                     g.row_scratch(), plane, depth, point, normal, float(d_min))
+                     g.row_scratch(), plane, depth, point, normal, float(d_min), wall_u)
     return out
 
 

@@ -385,16 +385,17 @@ def gradient_corrected(rows, x, phi, indptr, indices, period, re, wkind, coef, u
 
 @njit(cache=True, parallel=True)
 def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, out, scratch,
-                plane, depth, point, normal, d_min):
+                plane, depth, point, normal, d_min, wall_u):
     """``|S| = sqrt(2 S:S)``, ``S = (grad u + grad u^T)/2`` from the corrected gradient of
     each velocity component (``L_i = I`` where ``det < min_det``), for SPS-LES and the
     non-Newtonian rheology. The distances are staged per row (module docstring).
 
     With a 1-D ``plane``, a wall or dummy particle ``j`` behind wall plane ``plane[j] >= 0`` (at
     ``depth[j]``; ``physics._jit.wall_planes``) enters with the no-slip extension of the
-    viscous term, ``u_j = -(depth_j / d_i) u_i`` (``d_i >= d_min`` the distance of ``i``
-    in front of that plane; Morris, Fox & Zhu 1997), so that a linear profile through zero
-    at the wall surface has its exact gradient up to the wall. Without it wall particles
+    viscous term, ``u_j = U - (depth_j / d_i) (u_i - U)`` (``d_i >= d_min`` the distance of
+    ``i`` in front of that plane, ``U = wall_u[k]`` the wall surface's velocity; Morris, Fox
+    & Zhu 1997), so that a linear profile through the wall's velocity at its surface has
+    its exact gradient up to the wall. Without it wall particles
     enter with their own (zero) velocity, which halves the gradient seen in the first
     fluid layer. ``plane`` 2-D (any, unread) turns the extension off; the test is on the
     array's rank, which Numba knows when it compiles, so the plain kernel (SPS-LES) has
@@ -437,9 +438,9 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
                         for c in range(d):
                             di += (x[i, c] - point[k, c]) * normal[k, c]
                         sj = -depth[j] / max(di, d_min)
-                        uj0 = sj * u0
-                        uj1 = sj * u1
-                        uj2 = sj * u2
+                        uj0 = wall_u[k, 0] + sj * (u0 - wall_u[k, 0])
+                        uj1 = wall_u[k, 1] + sj * (u1 - wall_u[k, 1])
+                        uj2 = (wall_u[k, 2] + sj * (u2 - wall_u[k, 2])) if d == 3 else 0.0
                 d0 = (uj0 - u0) * f
                 d1 = (uj1 - u1) * f
                 g00 += d0 * e0

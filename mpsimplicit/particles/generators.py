@@ -20,12 +20,15 @@ from .state import DUMMY, FLUID, WALL, ParticleState
 @dataclass(frozen=True)
 class Plane:
     """A flat wall for the bounce: ``point`` on it, unit ``normal`` pointing into the fluid,
-    applied only to particles inside the box ``[lo, hi]`` (the wall's extent)."""
+    applied only to particles inside the box ``[lo, hi]`` (the wall's extent).
+    ``velocity``: the wall surface's velocity along itself (a moving plate, a belt; None
+    or zeros: at rest), seen by the no-slip viscous terms."""
 
     point: tuple
     normal: tuple
     lo: tuple
     hi: tuple
+    velocity: tuple | None = None
 
 
 def cells(n: int) -> np.ndarray:

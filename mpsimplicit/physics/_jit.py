@@ -141,11 +141,12 @@ def wall_planes(x, kind, point, normal, plane, depth):
 
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point, normal,
-                    d_min, mu, variable, log_law, nu_mol, scale, out):
+                    d_min, mu, variable, log_law, nu_mol, scale, out, wall_u):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
-    fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = -(d_j / d_i) u_i``
-    (fixed wall), the linear extension through zero at the wall surface. ``d_i >= d_min``.
+    fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = U - (d_j / d_i) (u_i -
+    U)``, the linear extension through the wall surface's velocity ``U = wall_u[k]`` (zero
+    for a fixed wall) at the surface. ``d_i >= d_min``.
     ``plane`` and ``depth`` come from :func:`wall_planes`; ``rows`` is unsigned (no
     wrap-around test on the row's loads).
     ``K_ij = kval[q]``, the Laplacian kernel of stored pair ``q`` (-1 beyond its radius;
@@ -205,20 +206,20 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
                     if wm[k] < 0.0:
                         un = 0.0
                         for a in range(m):
-                            un += u[i, a] * normal[k, a]
+                            un += (u[i, a] - wall_u[k, a]) * normal[k, a]
                         ut2 = 0.0
                         for a in range(m):
-                            t = u[i, a] - un * normal[k, a]
+                            t = u[i, a] - wall_u[k, a] - un * normal[k, a]
                             ut2 += t * t
                         wm[k] = max(mu[i], log_law_viscosity(np.sqrt(ut2), di, nu_mol))
                     w *= wm[k]
                 else:
                     w *= mu[i]
             f = -(1.0 + depth[j] / di) * w
-            a0 += f * ui0
-            a1 += f * ui1
+            a0 += f * (ui0 - wall_u[k, 0])
+            a1 += f * (ui1 - wall_u[k, 1])
             if m == 3:
-                a2 += f * ui2
+                a2 += f * (ui2 - wall_u[k, 2])
         out[i, 0] = a0 * coef * scale
         out[i, 1] = a1 * coef * scale
         if m == 3:
@@ -305,13 +306,14 @@ def implicit_viscous_count(rows, fmap, indptr, indices, kval, counts):
 
 @njit(cache=True, parallel=True)
 def implicit_viscous_fill(rows, fmap, x, u, plane, depth, point, normal, d_min, indptr,
-                          indices, kval, coef, mu, dt, start, cols, vals, rhs):
+                          indices, kval, coef, mu, dt, start, cols, vals, rhs, wall_u):
     """Row ``r`` (particle ``rows[r]``) of ``(I - dt coef sum_j mu_ij K_ij (. _j - . _i))``
     into ``cols[start[r]:start[r+1]]`` / ``vals`` (the diagonal first), and the known part
     into ``rhs[r]`` (which holds ``u_i + dt f`` on entry). Fluid neighbours are unknowns
     (``mu_ij`` the harmonic mean); a wall or dummy particle behind wall plane
-    ``plane[j] >= 0`` carries the no-slip extension ``-(depth_j / d_i) u_i`` of the
-    unknown (``mu_i``; the explicit kernel's treatment), so it adds to the diagonal; any
+    ``plane[j] >= 0`` carries the no-slip extension ``U - (depth_j / d_i) (u_i - U)`` of
+    the unknown (``mu_i``, ``U = wall_u[k]``; the explicit kernel's treatment), so it adds
+    to the diagonal (and its wall-velocity part to ``rhs``); any
     other non-fluid particle is a known velocity ``u_j`` (``mu_ij``). The off-diagonal
     entries are ``-dt coef mu_ij K_ij``, symmetric; the diagonal is larger than the row's
     other entries summed, so the matrix is symmetric positive definite."""
@@ -331,7 +333,10 @@ def implicit_viscous_fill(rows, fmap, x, u, plane, depth, point, normal, d_min, 
                 di = 0.0
                 for a in range(m):
                     di += (x[i, a] - point[k, a]) * normal[k, a]
-                diag += dt * coef * mu[i] * w * (1.0 + depth[j] / max(di, d_min))
+                c_w = dt * coef * mu[i] * w * (1.0 + depth[j] / max(di, d_min))
+                diag += c_w
+                for a in range(m):
+                    rhs[r, a] += c_w * wall_u[k, a]
                 continue
             sm = mu[i] + mu[j]
             a_ij = dt * coef * w * (2.0 * mu[i] * mu[j] / sm if sm > 0.0 else 0.0)

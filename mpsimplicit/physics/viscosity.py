@@ -89,7 +89,7 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
         _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices,
                              kval, coef, walls.point, walls.normal, float(d_min), mu,
                              variable, log_law, float(nu_molecular),
-                             1.0 if variable else float(nu), out)
+                             1.0 if variable else float(nu), out, walls.velocity)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)
@@ -123,9 +123,10 @@ def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, b
     if mirror is None:
         plane, depth, point, normal = (np.full(n, -1, np.int64), np.zeros(n),
                                        np.zeros((1, d)), np.zeros((1, d)))
+        wall_u = np.zeros((1, d))
     else:
         plane, depth, _, _ = mirror
-        point, normal = walls.point, walls.normal
+        point, normal, wall_u = walls.point, walls.normal, walls.velocity
     fmap = np.full(n, -1, dtype=np.int64)
     fmap[rows] = np.arange(rows.size)
     kval = geom.pair_scratch()
@@ -140,7 +141,7 @@ def _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, b
     rhs = u[rows] + dt * np.asarray(body_force, dtype=float)
     _jit.implicit_viscous_fill(rows, fmap, geom.x, u, plane, depth, point, normal,
                                float(d_min), geom.indptr, geom.indices, kval, coef, mu,
-                               float(dt), start, cols, vals, rhs)
+                               float(dt), start, cols, vals, rhs, wall_u)
     if drag is not None:
         vals[start[:-1]] += drag                  # the diagonal leads every row
     return start, cols, vals, rhs
