@@ -431,3 +431,37 @@ def jacobi_pcg(ptr, idx, val, b, x, rtol, maxiter, work):
             active[c] = np.sqrt(_column_dot(r, r, c)) > goal[c]
         it += 1
     return it
+
+
+@njit(cache=True)
+def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, drag, c):
+    """Per particle: ``phi`` (the zones' porosity inside any box ``[lo[z], hi[z])``, else
+    1), the drag rate ``D = darcy + forchheimer |u|`` (0 outside) and ``c = phi / (1 +
+    dt D)``, in one pass (``physics/porous.py``). Returns how many lie inside."""
+    n, d = x.shape
+    count = 0
+    for i in range(n):
+        inside = False
+        for z in range(lo.shape[0]):
+            ok = True
+            for a in range(d):
+                if x[i, a] < lo[z, a] or x[i, a] >= hi[z, a]:
+                    ok = False
+                    break
+            if ok:
+                inside = True
+                break
+        if inside:
+            s = 0.0
+            for a in range(d):
+                s += u[i, a] * u[i, a]
+            rate = darcy + forchheimer * np.sqrt(s)
+            phi[i] = porosity
+            drag[i] = rate
+            c[i] = porosity / (1.0 + dt * rate)
+            count += 1
+        else:
+            phi[i] = 1.0
+            drag[i] = 0.0
+            c[i] = 1.0
+    return count
