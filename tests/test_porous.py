@@ -155,3 +155,14 @@ def test_porous_restart_is_bitwise_identical(tmp_path):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     assert np.array_equal(fa.fields["porosity"], fb.fields["porosity"])
     assert fa.u[:, 0].max() > 0
+
+
+def test_free_surface_inside_a_zone_warns_once():
+    """This form is for saturated beds: a zone reaching through the free surface warns
+    (once) that the surface inside it moves too slowly."""
+    kw = dict(l0=0.03, t_end=0.03, output_interval=0.01, porous="darcy",
+              porous_zones=[[-1.0, -1.0, 2.0, 0.4]], permeability=1e-6)
+    with pytest.warns(RuntimeWarning, match="inside a porous zone") as record:
+        sim = mpsimplicit.run("hydrostatic", **kw)
+    assert sum("porous zone" in str(w.message) for w in record) == 1
+    assert sim.model.porous_surface_warned

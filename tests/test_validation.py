@@ -20,15 +20,15 @@ def test_quick_validation_suite(tmp_path):
     report = json.loads((out / "metrics.json").read_text())
     checks = report["checks"]
     cases = {c["case"] for c in checks}
-    assert cases == {"poiseuille", "herschel_bulkley_poiseuille", "viscoplastic_incline",
-                     "porous_bed", "hydrostatic", "dam-break", "flume"}
+    assert cases == {"poiseuille", "couette", "herschel_bulkley_poiseuille",
+                     "viscoplastic_incline", "porous_bed", "hydrostatic", "dam-break", "flume"}
     asserted = [c for c in checks if c["asserted"]]
     assert len(asserted) >= 10 and all(c["passed"] for c in asserted)
     assert all(np.isfinite(c["value"]) for c in checks)
     for png in ("poiseuille/poiseuille_profiles_implicit.png",
                 "herschel_bulkley_poiseuille/herschel_bulkley_poiseuille_profiles.png",
                 "viscoplastic_incline/viscoplastic_incline_profiles.png",
-                "porous_bed/porous_bed_profiles.png",
+                "porous_bed/porous_bed_profiles.png", "couette/couette_profiles.png",
                 "hydrostatic/hydrostatic_profile.png", "dam-break/dam_break_front_height.png",
                 "flume/flume_profile.png", "flume/flume_rrmse_time.png"):
         assert (out / png).read_bytes()[:4] == b"\x89PNG"
