@@ -38,8 +38,8 @@ position at the start of each step (a sharp interface). The convective term insi
 zone is ``(u . grad) u``, not ``(u . grad)(u / phi) / phi``: negligible where the
 resistance dominates, as in the seed's cases.
 
-Limitation: a free surface inside a zone moves with the discharge velocity, ``phi``
-times too slowly (the pore velocity sets its true speed), and the fluid a partly filled
+Limitation: a free surface inside a zone moves with the discharge velocity, at ``phi``
+times its true speed (the pore velocity's), and the fluid a partly filled
 zone holds is counted as if it filled the pores and the matrix. The form is for saturated
 (submerged) porous beds, the seed's application. :meth:`PorousMedium.surface_inside`
 finds free-surface particles inside a zone; the step logs a warning the first time.

@@ -182,10 +182,10 @@ def warn_surface_in_porous_zone(model, surface):
         model.porous_surface_warned = True
         warnings.warn(f"{k} free-surface particles are inside a porous zone: this porous "
                       f"model carries the discharge velocity, so a free surface inside the "
-                      f"medium moves phi = {model.porous.porosity:g} times too slowly and "
-                      f"the water it holds is not corrected for the porosity (it is meant "
-                      f"for saturated, submerged beds; docs/method.md, 'Porous media')",
-                      RuntimeWarning, stacklevel=2)
+                      f"medium moves at phi = {model.porous.porosity:g} times its true "
+                      f"speed, and the water it holds is not corrected for the porosity "
+                      f"(the model is meant for saturated, submerged beds; docs/method.md, "
+                      f"'Porous media')", RuntimeWarning, stacklevel=2)
 
 
 def predicted_density(model):
