@@ -100,7 +100,7 @@ class PorousMedium:
             boxes.append((lo, hi))
         if cfg["permeability"] <= 0:
             raise ConfigError(f"porous = {model!r} needs permeability > 0 [m^2] (e.g. "
-                              f"5.5e-7 for the seed's gravel bed; Kozeny-Carman gives "
+                              f"5.5e-7 for the seed's laminar porous bed; Kozeny-Carman gives "
                               f"K = d^2 phi^3 / (180 (1 - phi)^2) for grains of size d)")
         if cfg["rheology"] != "newtonian":
             raise ConfigError("porous zones with rheology = 'herschel_bulkley' are not "
@@ -148,7 +148,7 @@ class PorousMedium:
 
     def surface_inside(self, x, surface, fluid_mask) -> int:
         """How many free-surface fluid particles lie inside a zone (where this form
-        moves the surface too slowly; module docstring)."""
+        moves the surface at ``phi`` times its speed; module docstring)."""
         rows = np.flatnonzero(surface & fluid_mask)
         return int(np.count_nonzero(self.inside(x[rows]))) if rows.size else 0
 

@@ -6,7 +6,9 @@ The wall velocity seen by the Laplacian is a named choice (``wall_velocity``):
   fluid particle, a wall or dummy particle at depth ``d_j`` behind its wall plane carries
   ``-(d_j / d_i) u_i``, ``d_i`` the fluid particle's distance to that plane (at least
   ``l0/2``): the velocity extends linearly through zero at the wall surface, so the no-slip
-  condition holds at the wall and not half a spacing behind it.
+  condition holds at the wall and not half a spacing behind it. A plane that slides along
+  itself at ``U`` (``PlaneWalls.velocity``) gives ``U - (d_j / d_i) (u_i - U)``, the
+  extension through its velocity.
 - ``"zero"``: wall and dummy particles at rest (the original MPS): no slip effectively at the
   first wall layer, ``l0/2`` behind the wall surface.
 
