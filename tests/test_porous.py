@@ -166,3 +166,21 @@ def test_free_surface_inside_a_zone_warns_once():
         sim = mpsimplicit.run("hydrostatic", **kw)
     assert sum("porous zone" in str(w.message) for w in record) == 1
     assert sim.model.porous_surface_warned
+
+
+def test_porous_zone_in_3d():
+    """A 3D box (six numbers): the porosity field marks the particles inside it, and a
+    still tank over the zone stays nearly at rest (as the 2D tank, within the start-up
+    transient of the coarse lattice)."""
+    kw = dict(dim=3, l0=0.025, t_end=0.1, output_interval=0.05, water_depth=0.2,
+              tank_width=0.3, tank_depth=0.15, tank_height=0.3)
+    bed = dict(porous="darcy_forchheimer", porous_zones=[[-1, -1, -1, 2, 2, 0.075]],
+               porosity=0.4, permeability=1e-8)
+    speeds = []
+    for extra in ({}, bed):
+        sim = mpsimplicit.run("hydrostatic", **kw, **extra)
+        s = sim.model.state
+        speeds.append(np.max(np.abs(s.u[s.kind == FLUID])))
+    phi = sim.model.output_fields()["porosity"]
+    np.testing.assert_array_equal(phi == 0.4, s.x[:, 2] < 0.075)
+    assert speeds[1] <= 1.5 * speeds[0] + 1e-3
