@@ -84,7 +84,7 @@ class Parameter:
             if not isinstance(value, (list, tuple)):
                 raise TypeError
             v = [_number(s, strict) for s in value]
-            if not v:
+            if not v and self.default != []:     # an empty list only where it is the default
                 raise ValueError
             return v
         if self.type == "points":
@@ -225,6 +225,11 @@ SOLVER = [
       low_open=True),
     P("permeability", "float", 0.0, "m^2",
       "permeability K of the porous zones (required with porous zones)", 0.0),
+    P("zone_porosity", "vector", [], "-",
+      "porosity of each porous zone, in porous_zones' order (empty: porosity for all)"),
+    P("zone_permeability", "vector", [], "m^2",
+      "permeability of each porous zone, in porous_zones' order (empty: permeability for "
+      "all)"),
     P("forchheimer", "float", 0.0, "-",
       "Forchheimer coefficient c_F of darcy_forchheimer (0: Ergun's 1.75 / sqrt(150 "
       "phi^3))", 0.0),
@@ -332,7 +337,8 @@ _GROUP_OF = {
     "yield_stress": "fluid", "friction_angle": "fluid", "papanastasiou_m": "fluid",
     "viscosity_max": "fluid", "viscous_integration": "fluid",
     "porous": "porous", "porous_zones": "porous", "porosity": "porous",
-    "permeability": "porous", "forchheimer": "porous",
+    "permeability": "porous", "forchheimer": "porous", "zone_porosity": "porous",
+    "zone_permeability": "porous",
     "collision_distance": "collisions", "restitution": "collisions",
     "shifting": "collisions", "shifting_coefficient": "collisions",
     "shifting_surface": "collisions",

@@ -72,7 +72,35 @@ def test_porous_coefficients_inside_and_outside():
     np.testing.assert_allclose(drag, [expect, 0.0, 0.0], rtol=1e-12)
     np.testing.assert_allclose(c, [0.4 / (1 + 0.1 * expect), 1.0, 1.0], rtol=1e-12)
     darcy = _config(porous="darcy", porous_zones=[[0, 0, 1, 0.5]], permeability=1e-6)
-    assert PorousMedium.from_config(darcy, 2).forchheimer == 0.0
+    assert np.all(PorousMedium.from_config(darcy, 2).forchheimer == 0.0)
+
+
+def test_zones_with_their_own_properties():
+    """Two zones (an armour layer over a core), each with its porosity and permeability;
+    where zones overlap the first listed holds. The compiled pass and the NumPy
+    reference agree."""
+    cfg = _config(porous="darcy_forchheimer", nu=1e-6,
+                  porous_zones=[[0, 0.5, 1, 1], [0, 0, 1, 0.75]],
+                  zone_porosity=[0.5, 0.35], zone_permeability=[1e-6, 1e-8])
+    pm = PorousMedium.from_config(cfg, 2)
+    x = np.array([[0.5, 0.9], [0.5, 0.6], [0.5, 0.2], [0.5, 1.5]])
+    u = np.full_like(x, 1e-3)
+    phi, drag, c = pm.coefficients(x, u, dt=0.01)
+    np.testing.assert_array_equal(phi, [0.5, 0.5, 0.35, 1.0])
+    speed = np.sqrt(2) * 1e-3
+    d_core = 1e-6 * 0.35 / 1e-8 + ergun_forchheimer(0.35) * 0.35 * speed / 1e-4
+    d_armour = 1e-6 * 0.5 / 1e-6 + ergun_forchheimer(0.5) * 0.5 * speed / 1e-3
+    np.testing.assert_allclose(drag, [d_armour, d_armour, d_core, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(drag, pm.resistance(x, u), rtol=1e-12)
+    np.testing.assert_array_equal(phi, pm.porosity_at(x))
+    np.testing.assert_allclose(c, phi / (1 + 0.01 * drag), rtol=1e-15)
+    for kw, words in ((dict(zone_porosity=[0.5]), "1 values for 2 porous_zones"),
+                      (dict(zone_porosity=[0.5, 1.5]), "every value needs"),
+                      (dict(zone_permeability=[1e-6, 0.0]), "every value needs")):
+        bad = _config(porous="darcy", porous_zones=[[0, 0, 1, 1], [0, 1, 1, 2]],
+                      permeability=1e-6, **kw)
+        with pytest.raises(ConfigError, match=words):
+            PorousMedium.from_config(bad, 2)
 
 
 @pytest.mark.parametrize("kw,words", [

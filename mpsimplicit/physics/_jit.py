@@ -435,13 +435,14 @@ def jacobi_pcg(ptr, idx, val, b, x, rtol, maxiter, work):
 
 @njit(cache=True)
 def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, drag, c):
-    """Per particle: ``phi`` (the zones' porosity inside any box ``[lo[z], hi[z])``, else
-    1), the drag rate ``D = darcy + forchheimer |u|`` (0 outside) and ``c = phi / (1 +
-    dt D)``, in one pass (``physics/porous.py``). Returns how many lie inside."""
+    """Per particle, from the first zone ``z`` whose box ``[lo[z], hi[z])`` holds it:
+    ``phi = porosity[z]``, the drag rate ``D = darcy[z] + forchheimer[z] |u|`` and ``c =
+    phi / (1 + dt D)``; outside every zone 1, 0 and 1. One pass (``physics/porous.py``).
+    Returns how many lie inside."""
     n, d = x.shape
     count = 0
     for i in range(n):
-        inside = False
+        zone = -1
         for z in range(lo.shape[0]):
             ok = True
             for a in range(d):
@@ -449,16 +450,16 @@ def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, dra
                     ok = False
                     break
             if ok:
-                inside = True
+                zone = z
                 break
-        if inside:
+        if zone >= 0:
             s = 0.0
             for a in range(d):
                 s += u[i, a] * u[i, a]
-            rate = darcy + forchheimer * np.sqrt(s)
-            phi[i] = porosity
+            rate = darcy[zone] + forchheimer[zone] * np.sqrt(s)
+            phi[i] = porosity[zone]
             drag[i] = rate
-            c[i] = porosity / (1.0 + dt * rate)
+            c[i] = porosity[zone] / (1.0 + dt * rate)
             count += 1
         else:
             phi[i] = 1.0

@@ -64,18 +64,19 @@ def ergun_forchheimer(porosity: float) -> float:
 
 @dataclass
 class PorousMedium:
-    """Porous zones (axis-aligned boxes) with one porosity, permeability and Forchheimer
-    coefficient.
+    """Porous zones (axis-aligned boxes), each with its porosity, permeability and
+    Forchheimer coefficient (a breakwater's core and armour, a layered bed). Where zones
+    overlap, the first one listed holds.
 
-    zones : (Z, 2, d) lower and upper corners [m]; porosity : phi in (0, 1];
-    permeability : K [m^2]; forchheimer : c_F (0: the Darcy law alone); nu : kinematic
-    viscosity [m^2/s].
+    zones : (Z, 2, d) lower and upper corners [m]; porosity : (Z,) phi in (0, 1];
+    permeability : (Z,) K [m^2]; forchheimer : (Z,) c_F (0: the Darcy law alone); nu :
+    kinematic viscosity [m^2/s].
     """
 
     zones: np.ndarray
-    porosity: float
-    permeability: float
-    forchheimer: float
+    porosity: np.ndarray
+    permeability: np.ndarray
+    forchheimer: np.ndarray
     nu: float
 
     @classmethod
@@ -98,39 +99,50 @@ class PorousMedium:
                 raise ConfigError(f"porous_zones entry {z}: the upper corner must exceed "
                                   f"the lower one on every axis")
             boxes.append((lo, hi))
-        if cfg["permeability"] <= 0:
+        nz = len(boxes)
+        phi = _per_zone(cfg, "porosity", nz, low=0.0, high=1.0)
+        perm = _per_zone(cfg, "permeability", nz, low=0.0)
+        if np.any(perm <= 0):
             raise ConfigError(f"porous = {model!r} needs permeability > 0 [m^2] (e.g. "
-                              f"5.5e-7 for the seed's laminar porous bed; Kozeny-Carman gives "
-                              f"K = d^2 phi^3 / (180 (1 - phi)^2) for grains of size d)")
+                              f"5.5e-7 for the seed's laminar porous bed; Kozeny-Carman "
+                              f"gives K = d^2 phi^3 / (180 (1 - phi)^2) for grains of size "
+                              f"d)")
         if cfg["rheology"] != "newtonian":
             raise ConfigError("porous zones with rheology = 'herschel_bulkley' are not "
                               "built: the Darcy term needs one viscosity (use a newtonian "
                               "fluid, or no porous zones)")
-        phi = cfg["porosity"]
-        c_f = 0.0
+        c_f = np.zeros(nz)
         if model == "darcy_forchheimer":
-            c_f = cfg["forchheimer"] or ergun_forchheimer(phi)
-        return cls(np.array(boxes), phi, cfg["permeability"], float(c_f), cfg["nu"])
+            c_f = np.where(cfg["forchheimer"] > 0, cfg["forchheimer"],
+                           ergun_forchheimer(phi))
+        return cls(np.array(boxes), phi, perm, c_f, cfg["nu"])
+
+    def _zone_of(self, x) -> np.ndarray:
+        """(N,) index of the first zone holding each position, -1 outside."""
+        x = np.asarray(x)
+        out = np.full(x.shape[0], -1)
+        for z in range(len(self.zones) - 1, -1, -1):    # the first listed wins
+            lo, hi = self.zones[z]
+            out[np.all((x >= lo) & (x < hi), axis=1)] = z
+        return out
 
     def inside(self, x) -> np.ndarray:
         """(N,) True where a position lies in a zone."""
-        x = np.asarray(x)
-        out = np.zeros(x.shape[0], dtype=bool)
-        for lo, hi in self.zones:
-            out |= np.all((x >= lo) & (x < hi), axis=1)
-        return out
+        return self._zone_of(x) >= 0
 
     def porosity_at(self, x) -> np.ndarray:
-        """(N,) porosity at the positions: ``phi`` inside a zone, 1 outside."""
-        return np.where(self.inside(x), self.porosity, 1.0)
+        """(N,) porosity at the positions: the zone's inside one, 1 outside."""
+        z = self._zone_of(x)
+        return np.where(z >= 0, self.porosity[np.maximum(z, 0)], 1.0)
 
     def resistance(self, x, u) -> np.ndarray:
         """(N,) drag rate ``D = nu phi / K + c_F phi |u| / sqrt K`` [1/s] (0 outside)."""
-        inside = self.inside(x)
+        z = self._zone_of(x)
+        k = np.maximum(z, 0)
+        phi, perm = self.porosity[k], self.permeability[k]
         speed = np.sqrt(np.einsum("ij,ij->i", u, u))
-        d = (self.nu * self.porosity / self.permeability
-             + self.forchheimer * self.porosity * speed / np.sqrt(self.permeability))
-        return np.where(inside, d, 0.0)
+        d = (self.nu * phi / perm + self.forchheimer[k] * phi * speed / np.sqrt(perm))
+        return np.where(z >= 0, d, 0.0)
 
     def coefficients(self, x, u, dt: float):
         """The step's per-particle ``(phi, D, c)``: porosity, drag rate and the pressure
@@ -140,7 +152,7 @@ class PorousMedium:
         phi, drag, c = np.empty(n), np.empty(n), np.empty(n)
         lo = np.ascontiguousarray(self.zones[:, 0])
         hi = np.ascontiguousarray(self.zones[:, 1])
-        _jit.porous_coefficients(x, u, lo, hi, float(self.porosity),
+        _jit.porous_coefficients(x, u, lo, hi, self.porosity,
                                  self.nu * self.porosity / self.permeability,
                                  self.forchheimer * self.porosity / np.sqrt(self.permeability),
                                  float(dt), phi, drag, c)
@@ -151,6 +163,22 @@ class PorousMedium:
         moves the surface at ``phi`` times its speed; module docstring)."""
         rows = np.flatnonzero(surface & fluid_mask)
         return int(np.count_nonzero(self.inside(x[rows]))) if rows.size else 0
+
+
+def _per_zone(cfg, name, nz, low, high=None):
+    """``cfg[name]`` for every zone, or ``cfg["zone_" + name]`` (one value per zone)."""
+    values = cfg.get("zone_" + name) or []
+    if not values:
+        return np.full(nz, float(cfg[name]))
+    if len(values) != nz:
+        raise ConfigError(f"zone_{name} has {len(values)} values for {nz} porous_zones: "
+                          f"give one per zone, in the zones' order (or none, and {name} "
+                          f"holds for all)")
+    v = np.array(values, dtype=float)
+    if np.any(v <= low) or (high is not None and np.any(v > high)):
+        rng = f"{low:g} < value" + ("" if high is None else f" <= {high:g}")
+        raise ConfigError(f"zone_{name} = {values}: every value needs {rng}")
+    return v
 
 
 def _cosh_ratio(a, b):

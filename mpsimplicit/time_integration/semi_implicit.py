@@ -175,16 +175,17 @@ def predict(model, acc, dt, fluid, porous=None):
 
 def warn_surface_in_porous_zone(model, surface):
     """Warn once if free-surface fluid particles lie inside a porous zone, where the
-    discharge-velocity form moves the surface too slowly (``physics/porous.py``)."""
+    discharge-velocity form moves the surface at ``phi`` times its speed
+    (``physics/porous.py``)."""
     s = model.state
     k = model.porous.surface_inside(s.x, surface, s.kind == FLUID)
     if k:
         model.porous_surface_warned = True
         warnings.warn(f"{k} free-surface particles are inside a porous zone: this porous "
                       f"model carries the discharge velocity, so a free surface inside the "
-                      f"medium moves at phi = {model.porous.porosity:g} times its true "
-                      f"speed, and the water it holds is not corrected for the porosity "
-                      f"(the model is meant for saturated, submerged beds; docs/method.md, "
+                      f"medium moves at phi (the zone's porosity) times its true speed, "
+                      f"and the water it holds is not corrected for the porosity (the "
+                      f"model is meant for saturated, submerged beds; docs/method.md, "
                       f"'Porous media')", RuntimeWarning, stacklevel=2)
 
 
