@@ -87,16 +87,8 @@ class Parameter:
             if not v and self.default != []:     # an empty list only where it is the default
                 raise ValueError
             return v
-        if self.type == "points":
-            if isinstance(value, str):     # "x,y; x,y" or "[[x, y], [x, y]]"
-                text = value.strip()
-                if text.startswith("["):
-                    value = json.loads(text)
-                else:
-                    value = [[s for s in pt.split(",") if s.strip()]
-                             for pt in text.split(";") if pt.strip()]
-            if not isinstance(value, (list, tuple)):
-                raise TypeError
+        if self.type == "points":         # "x,y; x,y" or "[[x, y], [x, y]]"
+            value = _list_of_lists(value)
             pts = []
             for pt in value:
                 pt = [pt] if isinstance(pt, (int, float)) and not isinstance(pt, bool) else pt
@@ -104,16 +96,8 @@ class Parameter:
                     raise ValueError
                 pts.append([_number(c, strict) for c in pt])
             return pts
-        if self.type == "boxes":            # "[[x0, y0, x1, y1], ...]" or "x0,y0,x1,y1; ..."
-            if isinstance(value, str):
-                text = value.strip()
-                if text.startswith("["):
-                    value = json.loads(text)
-                else:
-                    value = [[s for s in box.split(",") if s.strip()]
-                             for box in text.split(";") if box.strip()]
-            if not isinstance(value, (list, tuple)):
-                raise TypeError
+        if self.type == "boxes":          # "[[x0, y0, x1, y1], ...]" or "x0,y0,x1,y1; ..."
+            value = _list_of_lists(value)
             boxes = []
             for box in value:
                 if not isinstance(box, (list, tuple)) or len(box) not in (4, 6):
@@ -132,6 +116,21 @@ class Parameter:
             if bad:
                 raise ConfigError(f"{self.name} = {v!r} is out of range: need {self.allowed()}"
                                   f" [{self.unit}]")
+
+
+def _list_of_lists(value):
+    """A list of lists as given: from a case file as is, from ``--set`` as JSON
+    (``"[[1, 2], [3, 4]]"``) or as ``"1,2; 3,4"``."""
+    if isinstance(value, str):
+        text = value.strip()
+        if text.startswith("["):
+            value = json.loads(text)
+        else:
+            value = [[s for s in part.split(",") if s.strip()]
+                     for part in text.split(";") if part.strip()]
+    if not isinstance(value, (list, tuple)):
+        raise TypeError
+    return value
 
 
 def _number(value, strict):
