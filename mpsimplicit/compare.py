@@ -48,9 +48,10 @@ def rrmse(sim, ref) -> float:
 
 
 def profile_rrmse(results, reference) -> dict:
-    """RRMSE of the fluid's x-velocity against ``reference(y, config)`` (the last
+    """RRMSE of the fluid's x-velocity against ``reference(y, t, config)`` (``y`` the last
     coordinate) at every frame with ``t > 0``: ``{"t", "rrmse", "final_rrmse"}``. For the
-    steady profiles of the channel cases, which a run from rest meets in its late frames."""
+    channel cases: a transient series, or a steady profile that a run from rest meets in
+    its late frames."""
     cfg = results.config
     out = {"t": [], "rrmse": []}
     for fr in results:
@@ -58,7 +59,7 @@ def profile_rrmse(results, reference) -> dict:
             continue
         f = fr.kind == FLUID
         out["t"].append(fr.time)
-        out["rrmse"].append(rrmse(fr.u[f, 0], reference(fr.x[f, -1], cfg)))
+        out["rrmse"].append(rrmse(fr.u[f, 0], reference(fr.x[f, -1], fr.time, cfg)))
     out["final_rrmse"] = out["rrmse"][-1] if out["rrmse"] else float("nan")
     return out
 

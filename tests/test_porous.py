@@ -91,7 +91,10 @@ def test_zones_with_their_own_properties():
     d_core = 1e-6 * 0.35 / 1e-8 + ergun_forchheimer(0.35) * 0.35 * speed / 1e-4
     d_armour = 1e-6 * 0.5 / 1e-6 + ergun_forchheimer(0.5) * 0.5 * speed / 1e-3
     np.testing.assert_allclose(drag, [d_armour, d_armour, d_core, 0.0], rtol=1e-12)
-    np.testing.assert_allclose(drag, pm.resistance(x, u), rtol=1e-12)
+    z = np.array([0, 0, 1])                            # the zones of the first three
+    ref = (1e-6 * pm.porosity[z] / pm.permeability[z] + pm.forchheimer[z] * pm.porosity[z]
+           * np.linalg.norm(u[:3], axis=1) / np.sqrt(pm.permeability[z]))
+    np.testing.assert_allclose(drag[:3], ref, rtol=1e-12)
     np.testing.assert_array_equal(phi, pm.porosity_at(x))
     np.testing.assert_allclose(c, phi / (1 + 0.01 * drag), rtol=1e-15)
     for kw, words in ((dict(zone_porosity=[0.5]), "1 values for 2 porous_zones"),

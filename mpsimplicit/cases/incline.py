@@ -82,4 +82,4 @@ def compare(results) -> dict:
     frame (t > 0; the flow starts from rest, so only the late frames should match)."""
     from ..compare import profile_rrmse
 
-    return profile_rrmse(results, steady)
+    return profile_rrmse(results, lambda y, t, cfg: steady(y, cfg))

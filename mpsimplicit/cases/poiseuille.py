@@ -15,7 +15,7 @@ import numpy as np
 
 from ..model import Boundary, Model
 from ..parameters import ConfigError, solver_part, Parameter as P
-from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+from ..particles import ParticleState, fluid_block, layers_needed, plates
 from ..physics.rheology import plane_poiseuille
 
 NAME = "poiseuille"
@@ -95,18 +95,12 @@ def compare(results) -> dict:
     """RRMSE of the fluid x-velocity at every frame (t > 0) against the series solution,
     or, for a Herschel-Bulkley fluid, against its steady profile (the flow approaches it
     from rest, so only the late frames should match)."""
-    cfg = results.config
-    F, nu, L = cfg["body_force"][0], cfg["nu"], cfg["gap"]
-    viscoplastic = cfg.get("rheology", "newtonian") == "herschel_bulkley"
-    out = {"t": [], "rrmse": []}
-    for fr in results:
-        if fr.time <= 0:
-            continue
-        f = fr.kind == FLUID
-        ref = (steady_herschel_bulkley(fr.x[f, 1], cfg) if viscoplastic
-               else analytic(fr.x[f, 1], fr.time, F, nu, L,
-                             U=cfg.get("lid_velocity", 0.0)))
-        out["t"].append(fr.time)
-        out["rrmse"].append(float(np.sqrt(np.sum((fr.u[f, 0] - ref) ** 2) / np.sum(ref**2))))
-    out["final_rrmse"] = out["rrmse"][-1]
-    return out
+    from ..compare import profile_rrmse
+
+    def reference(y, t, cfg):
+        if cfg.get("rheology", "newtonian") == "herschel_bulkley":
+            return steady_herschel_bulkley(y, cfg)
+        return analytic(y, t, cfg["body_force"][0], cfg["nu"], cfg["gap"],
+                        U=cfg.get("lid_velocity", 0.0))
+
+    return profile_rrmse(results, reference)

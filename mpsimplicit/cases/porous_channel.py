@@ -94,7 +94,7 @@ def compare(results) -> dict:
     nu`` of the seed's figure."""
     from ..compare import profile_rrmse
 
-    out = profile_rrmse(results, steady)
+    out = profile_rrmse(results, lambda y, t, cfg: steady(y, cfg))
     cfg = results.config
     out["velocity_scale_A"] = cfg["body_force"][0] * cfg["depth"] ** 2 / cfg["nu"]
     return out

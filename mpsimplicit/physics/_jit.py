@@ -437,10 +437,8 @@ def jacobi_pcg(ptr, idx, val, b, x, rtol, maxiter, work):
 def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, drag, c):
     """Per particle, from the first zone ``z`` whose box ``[lo[z], hi[z])`` holds it:
     ``phi = porosity[z]``, the drag rate ``D = darcy[z] + forchheimer[z] |u|`` and ``c =
-    phi / (1 + dt D)``; outside every zone 1, 0 and 1. One pass (``physics/porous.py``).
-    Returns how many lie inside."""
+    phi / (1 + dt D)``; outside every zone 1, 0 and 1. One pass (``physics/porous.py``)."""
     n, d = x.shape
-    count = 0
     for i in range(n):
         zone = -1
         for z in range(lo.shape[0]):
@@ -460,9 +458,7 @@ def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, dra
             phi[i] = porosity[zone]
             drag[i] = rate
             c[i] = porosity[zone] / (1.0 + dt * rate)
-            count += 1
         else:
             phi[i] = 1.0
             drag[i] = 0.0
             c[i] = 1.0
-    return count

@@ -53,9 +53,6 @@ import numpy as np
 from ..parameters import ConfigError
 from . import _jit
 
-MODELS = ("none", "darcy", "darcy_forchheimer")
-
-
 def ergun_forchheimer(porosity: float) -> float:
     """Ergun's Forchheimer coefficient ``c_F = 1.75 / sqrt(150 phi^3)`` (Ergun 1952, Chem.
     Eng. Prog. 48:89-94, in the ``c_F / sqrt(K)`` form of Nield & Bejan)."""
@@ -135,19 +132,11 @@ class PorousMedium:
         z = self._zone_of(x)
         return np.where(z >= 0, self.porosity[np.maximum(z, 0)], 1.0)
 
-    def resistance(self, x, u) -> np.ndarray:
-        """(N,) drag rate ``D = nu phi / K + c_F phi |u| / sqrt K`` [1/s] (0 outside)."""
-        z = self._zone_of(x)
-        k = np.maximum(z, 0)
-        phi, perm = self.porosity[k], self.permeability[k]
-        speed = np.sqrt(np.einsum("ij,ij->i", u, u))
-        d = (self.nu * phi / perm + self.forchheimer[k] * phi * speed / np.sqrt(perm))
-        return np.where(z >= 0, d, 0.0)
-
     def coefficients(self, x, u, dt: float):
         """The step's per-particle ``(phi, D, c)``: porosity, drag rate and the pressure
-        coefficient ``c = phi / (1 + dt D)`` (1 in clear fluid), in one compiled pass
-        (NumPy's masks and ``where``: 0.83 ms against 0.055 ms at 9,626 particles)."""
+        coefficient ``c = phi / (1 + dt D)`` (1 in clear fluid), ``D = nu phi / K + c_F
+        phi |u| / sqrt K``, in one compiled pass (NumPy's masks and ``where``: 0.83 ms
+        against 0.055 ms at 9,626 particles)."""
         n = x.shape[0]
         phi, drag, c = np.empty(n), np.empty(n), np.empty(n)
         lo = np.ascontiguousarray(self.zones[:, 0])
