@@ -16,6 +16,7 @@ from .errors import BlowUpError
 from .neighbors import NeighborList
 from .parameters import SOLVER, ConfigError, validate
 from .particles import FLUID, ParticleState
+from .physics.multiphase import TwoFluids
 from .physics.porous import PorousMedium
 from .pressure.implicit import AMGCG
 from .pressure.weakly_compressible import sound_speed
@@ -32,7 +33,10 @@ class Boundary:
     planes : walls for the bounce (``particles.Plane``); period : (d,) period length per axis
     (0: not periodic); period_lo : (d,) start of each periodic interval; outflows :
     ``boundaries.Outflow`` sections; domain_lo, domain_hi : (d,) box outside which a particle
-    means the run blew up.
+    means the run blew up; pressure_reference : (d,) point of a domain that fluid fills
+    (no free surface, e.g. two fluids in a closed box), or None. With it no free surface
+    is detected, the PPE's particle nearest the point holds ``p = 0`` (the level the
+    pressure is measured from) and negative pressures are kept.
     """
 
     planes: list
@@ -41,6 +45,7 @@ class Boundary:
     period: np.ndarray | None = None
     period_lo: np.ndarray | None = None
     outflows: list = field(default_factory=list)
+    pressure_reference: np.ndarray | None = None
 
 
 class Model:
@@ -138,6 +143,19 @@ class Model:
         #: porous zones (``physics/porous.py``), None without them
         self.porous = PorousMedium.from_config(cfg, d)
         self.porous_surface_warned = False
+        #: two fluids (``physics/multiphase.py``), None with one; ``props``: their
+        #: per-particle fraction, density and viscosity, renewed at every step's start
+        self.phases = TwoFluids.from_config(cfg)
+        self.props = None
+        self.c_interface = None
+        if self.phases is not None:
+            self.phases.check_phases(state)
+            self.c_interface = lattice_constants(self.weight, cfg["re_interface"] * l0, l0, d)
+            if cfg["wall_velocity"] != "no_slip" and any(p.slip for p in boundary.planes):
+                raise ConfigError("free-slip wall planes need wall_velocity = 'no_slip'")
+        elif state.phase.any():
+            raise ConfigError("the case gives particles a second fluid (phase 1), and "
+                              "multiphase = 'none': set multiphase = 'particle_fraction'")
         self.beta, self.beta_count = cfg["beta"], cfg["beta_count"]
         self.compressibility = cfg["compressibility"]
         self.solver = AMGCG(cfg["cg_rtol"], cfg["cg_atol"], cfg["cg_maxiter"],
@@ -160,7 +178,10 @@ class Model:
         self.period_lo = (np.zeros(d) if boundary.period_lo is None
                           else np.asarray(boundary.period_lo, dtype=float))
         self.walls = PlaneWalls(boundary.planes, d, depth=2.0 * l0)
-        re_max = max(self.c_density.re, self.c_gradient.re, self.c_laplacian.re)
+        self.reference = (None if boundary.pressure_reference is None
+                          else np.asarray(boundary.pressure_reference, dtype=float))
+        re_max = max(self.c_density.re, self.c_gradient.re, self.c_laplacian.re,
+                     0.0 if self.c_interface is None else self.c_interface.re)
         self.neighbors = NeighborList(re_max, cfg["skin"] * l0, self.period, self.period_lo,
                                       spacing=l0)
         self.workspace = Workspace()     # the PPE's arrays, reused step to step
@@ -231,11 +252,18 @@ class Model:
         """Per-particle fields written to output frames beside x, u, p, kind and id:
         ``nu_t`` (SPS-LES) and ``nu_app`` (the apparent viscosity of a non-Newtonian
         rheology, mu_app / rho) [m^2/s]; ``porosity`` with porous zones (1 in clear
-        fluid)."""
+        fluid); with two fluids ``phase`` (0 or 1), ``fraction`` (of the first fluid) and
+        ``density`` [kg/m^3] (of the last step's start)."""
         porosity = (None if self.porous is None
                     else self.porous.porosity_at(self.state.x))
+        two = {}
+        if self.phases is not None:
+            two["phase"] = self.state.phase
+            if self.props is not None and self.props.rho.size == self.state.n:
+                two["fraction"] = self.props.fraction
+                two["density"] = self.props.rho
         return {k: v for k, v in (("nu_t", self.nu_t), ("nu_app", self.nu_app),
-                                  ("porosity", porosity))
+                                  ("porosity", porosity), *two.items())
                 if v is not None}
 
     def _take_fields(self, index):
@@ -244,6 +272,9 @@ class Model:
             self.nu_t = self.nu_t[index]
         if self.nu_app is not None:
             self.nu_app = self.nu_app[index]
+        if self.props is not None:
+            p = self.props
+            p.fraction, p.rho, p.mu = p.fraction[index], p.rho[index], p.mu[index]
 
     # -- restart -------------------------------------------------------------------------
     def checkpoint_state(self) -> dict:
@@ -257,6 +288,7 @@ class Model:
         """Continue from a checkpoint: the particle ``state`` and ``checkpoint_state()``."""
         self.state = state
         self._fluid_rows = None
+        self.props = None                      # recomputed at the start of every step
         if self.nu_t is not None:
             self.nu_t = np.zeros(state.n)      # recomputed at the start of every step
         if self.nu_app is not None:            # so is this; the cap until then
@@ -277,10 +309,16 @@ class Model:
         c = self.config
         umax = timestep.max_speed(self.state.u, self.fluid_rows)
         nu = self.nu if self.nu_app is None else self.hb["viscosity_max"] / self.rho
+        if self.phases is not None:
+            # mu / rho of a mixture lies between the two fluids' nu (monotone in C)
+            nu = float(self.phases.nu.max())
         if self.viscous_implicit:
             nu = 0.0                          # backward Euler: no viscous limit
-        return timestep.stable_dt(None, self.l0, nu, c["cfl"], c["visc_number"],
-                                  c["dt_max"], c["dt"], self.sound_speed, umax=umax)
+        dt = timestep.stable_dt(None, self.l0, nu, c["cfl"], c["visc_number"],
+                                c["dt_max"], c["dt"], self.sound_speed, umax=umax)
+        if self.phases is not None and c["dt"] <= 0:
+            dt = min(dt, self.phases.time_step_limit(self.l0, self.state.dim))
+        return dt
 
     def step(self, dt: float):
         """Advance one semi-implicit step; returns :class:`StepInfo`."""

@@ -232,6 +232,21 @@ SOLVER = [
     P("forchheimer", "float", 0.0, "-",
       "Forchheimer coefficient c_F of darcy_forchheimer (0: Ergun's 1.75 / sqrt(150 "
       "phi^3))", 0.0),
+    P("multiphase", "str", "none", "-",
+      "two immiscible fluids: none, or particle_fraction (PF-MPS, Shakibaeinia & Jin 2012; "
+      "seed Ch. 6): density and viscosity from each particle's neighbourhood, a "
+      "variable-density PPE (physics/multiphase.py)", choices=("none", "particle_fraction")),
+    P("rho_2", "float", 1.204, "kg/m^3",
+      "multiphase: density of the second fluid (phase 1; the case says which particles)",
+      0.0, low_open=True),
+    P("nu_2", "float", 1.5e-5, "m^2/s", "multiphase: kinematic viscosity of the second fluid",
+      0.0),
+    P("surface_tension", "float", 0.0, "N/m",
+      "multiphase: surface tension coefficient sigma between the two fluids (CSF, "
+      "Brackbill et al. 1992); 0: none", 0.0),
+    P("re_interface", "float", 3.0, "l0",
+      "multiphase: radius of the particle fractions and of the interface's normal and "
+      "curvature", 1.0, low_open=True),
     P("pressure", "str", "implicit", "-",
       "pressure model: implicit (PPE, semi-implicit MPS) or weakly_compressible (Tait EOS)",
       choices=("implicit", "weakly_compressible")),
@@ -317,6 +332,7 @@ GROUPS = {
     "geometry": "case geometry and resolution",
     "fluid": "fluid properties and forcing",
     "porous": "porous zones (Darcy-Forchheimer resistance)",
+    "multiphase": "two fluids (particle fractions) and surface tension",
     "operators": "MPS operators and neighbour search",
     "pressure": "pressure model, PPE source and linear solver",
     "collisions": "particle collisions, wall bounce and particle shifting",
@@ -338,6 +354,8 @@ _GROUP_OF = {
     "porous": "porous", "porous_zones": "porous", "porosity": "porous",
     "permeability": "porous", "forchheimer": "porous", "zone_porosity": "porous",
     "zone_permeability": "porous",
+    "multiphase": "multiphase", "rho_2": "multiphase", "nu_2": "multiphase",
+    "surface_tension": "multiphase", "re_interface": "multiphase",
     "collision_distance": "collisions", "restitution": "collisions",
     "shifting": "collisions", "shifting_coefficient": "collisions",
     "shifting_surface": "collisions",

@@ -32,6 +32,8 @@ class PlaneWalls:
         if np.any(np.abs(un) > 1e-12 * (1.0 + np.abs(self.velocity).max(initial=0.0))):
             raise ValueError("a wall plane's velocity must lie along the plane (its normal "
                              "component moves the wall, which planes cannot)")
+        #: (P,) free-slip planes (the tangential part of the wall extension dropped)
+        self.slip = np.array([bool(p.slip) for p in planes], dtype=np.bool_)
         self.depth = float(depth)
 
     def bounce(self, state, rows, restitution: float):

@@ -5,7 +5,10 @@ surface, so the Ikeda et al. (2001) compressibility term keeps the PPE definite.
 ``lid_velocity = U`` the upper plate slides along x at ``U`` (Couette flow, started from
 rest, with the body force on top of it if given). With
 ``rheology = herschel_bulkley`` the fluid is viscoplastic and ``compare`` measures the
-approach to its steady plug-flow profile.
+approach to its steady plug-flow profile. With ``interface_height = h > 0`` the
+fluid above ``y = h`` is a second one (``multiphase = particle_fraction``, ``rho_2``,
+``nu_2``): two-layer Poiseuille flow, compared with its steady profile
+(:func:`~mpsimplicit.physics.multiphase.two_layer_poiseuille`).
 """
 from __future__ import annotations
 
@@ -16,6 +19,7 @@ import numpy as np
 from ..model import Boundary, Model
 from ..parameters import ConfigError, solver_part, Parameter as P
 from ..particles import ParticleState, fluid_block, layers_needed, plates
+from ..physics.multiphase import two_layer_poiseuille
 from ..physics.rheology import plane_poiseuille
 
 NAME = "poiseuille"
@@ -24,6 +28,9 @@ PARAMETERS = [
     P("length", "float", 2.0e-3, "m", "periodic length along x", 0.0, low_open=True),
     P("lid_velocity", "float", 0.0, "m/s",
       "velocity of the upper plate along x (0: both plates at rest; Couette flow)"),
+    P("interface_height", "float", 0.0, "m",
+      "two layers: the second fluid (rho_2, nu_2; multiphase = particle_fraction) fills "
+      "the gap above this height (0: one fluid)", 0.0),
 ]
 DEFAULTS = {"l0": 1.0e-3 / 20, "body_force": [2.0e-4, 0.0], "t_end": 0.1,
             "output_interval": 0.01, "compressibility": 1.0e-6, "dt_max": 1.0e-3}
@@ -43,6 +50,15 @@ def build(config: dict) -> Model:
         planes[1] = replace(planes[1], velocity=(U, 0.0))
         walls.u[walls.x[:, 1] > L / 2, 0] = U       # the upper plate's particles move too
     water = fluid_block([length, L], l0)
+    h = config["interface_height"]
+    if h > 0:
+        if config["multiphase"] != "particle_fraction":
+            raise ConfigError("interface_height > 0 puts a second fluid above it: set "
+                              "multiphase = 'particle_fraction' (with rho_2 and nu_2)")
+        if h >= L or U or config["rheology"] != "newtonian":
+            raise ConfigError(f"interface_height = {h:g} m needs 0 < h < gap = {L:g} m, "
+                              f"plates at rest and a newtonian fluid")
+        water.phase[:] = (water.x[:, 1] > h).astype(np.int8)
     state = ParticleState.concatenate([walls, water])
     period_len = round(length / l0) * l0
     pad = (nl + 2) * l0
@@ -51,6 +67,8 @@ def build(config: dict) -> Model:
                         period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
     if config["rheology"] == "herschel_bulkley":
         u_max = float(steady_herschel_bulkley(np.array([L / 2]), config)[0])
+    elif h > 0:
+        u_max = float(steady_two_layer(np.linspace(0, L, 201), config).max())
     else:
         u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
         u_max = max(u_max, abs(U))
@@ -91,15 +109,25 @@ def steady_herschel_bulkley(y, config: dict):
                             config["yield_stress"])
 
 
+def steady_two_layer(y, config: dict):
+    """Steady ``u(y)`` of the two layers (``interface_height > 0``)."""
+    rho = (config["rho"], config["rho_2"])
+    mu = (config["rho"] * config["nu"], config["rho_2"] * config["nu_2"])
+    return two_layer_poiseuille(y, config["body_force"][0], rho, mu, config["gap"],
+                                config["interface_height"])
+
+
 def compare(results) -> dict:
     """RRMSE of the fluid x-velocity at every frame (t > 0) against the series solution,
-    or, for a Herschel-Bulkley fluid, against its steady profile (the flow approaches it
+    or, for a Herschel-Bulkley fluid or two layers, against the steady profile (the flow approaches it
     from rest, so only the late frames should match)."""
     from ..compare import profile_rrmse
 
     def reference(y, t, cfg):
         if cfg.get("rheology", "newtonian") == "herschel_bulkley":
             return steady_herschel_bulkley(y, cfg)
+        if cfg.get("interface_height", 0.0) > 0:
+            return steady_two_layer(y, cfg)
         return analytic(y, t, cfg["body_force"][0], cfg["nu"], cfg["gap"],
                         U=cfg.get("lid_velocity", 0.0))
 

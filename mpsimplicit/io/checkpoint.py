@@ -19,7 +19,7 @@ import numpy as np
 
 FORMAT = "mpsimplicit-checkpoint"
 FORMAT_VERSION = 1
-STATE_ARRAYS = ("x", "u", "p", "kind", "id", "dummy_source")
+STATE_ARRAYS = ("x", "u", "p", "kind", "id", "dummy_source", "phase")
 
 
 @dataclass

@@ -22,13 +22,16 @@ class Plane:
     """A flat wall for the bounce: ``point`` on it, unit ``normal`` pointing into the fluid,
     applied only to particles inside the box ``[lo, hi]`` (the wall's extent).
     ``velocity``: the wall surface's velocity along itself (a moving plate, a belt; None
-    or zeros: at rest), seen by the no-slip viscous terms."""
+    or zeros: at rest), seen by the no-slip viscous terms. ``slip``: a free-slip wall
+    (no tangential stress; the no-slip extension is kept for the normal component only;
+    explicit viscous term only)."""
 
     point: tuple
     normal: tuple
     lo: tuple
     hi: tuple
     velocity: tuple | None = None
+    slip: bool = False
 
 
 def cells(n: int) -> np.ndarray:
@@ -107,6 +110,32 @@ def tank(interior, height: float, l0: float, n_layers: int, wall_layers: int = 1
     hi = [c * l0 for c in lateral] + [np.inf]
     lo = [0.0] * (d - 1) + [-np.inf]
     planes.append(Plane(tuple([0.0] * d), tuple(normal), tuple(lo), tuple(hi)))
+    return state, planes
+
+
+def box(interior, l0: float, n_layers: int, wall_layers: int = 1, slip_axes=()):
+    """Closed box: walls on every side of ``[0, interior[a]]`` (all ``d`` axes). The walls
+    normal to an axis in ``slip_axes`` are free-slip planes (``Plane.slip``). Returns
+    ``(state, planes)``, dummies linked to their nearest wall particle."""
+    d = len(interior)
+    cells_ = [count_cells(w, l0) for w in interior]
+    counts = [c + 2 * n_layers for c in cells_]
+    x = lattice(counts, l0, [-n_layers * l0] * d)
+    size = np.array([c * l0 for c in cells_])
+    depth = np.max(np.maximum(np.maximum(-x, 0.0), np.maximum(x - size, 0.0)), axis=1)
+    keep = depth > 0.0
+    layer = np.floor(depth[keep] / l0 + 1e-9).astype(np.int64)
+    state = _walls_state(x[keep], layer, wall_layers)
+    planes = []
+    for a in range(d):
+        for pos, sign in ((0.0, 1.0), (size[a], -1.0)):
+            normal = [0.0] * d
+            normal[a] = sign
+            point = [0.0] * d
+            point[a] = pos
+            lo, hi = [-np.inf] * d, [np.inf] * d
+            planes.append(Plane(tuple(point), tuple(normal), tuple(lo), tuple(hi),
+                                slip=a in slip_axes))
     return state, planes
 
 

@@ -35,6 +35,10 @@ class ParticleState:
     dummy_source : (N,) int64
         For dummy particles, the index of the wall particle whose pressure they copy;
         -1 for the others.
+    phase : (N,) int8
+        Which fluid a fluid particle belongs to with two fluids (``physics/multiphase.py``):
+        0 the first (``rho``, ``nu``), 1 the second (``rho_2``, ``nu_2``); 0 for wall and
+        dummy particles and in one-fluid runs.
     """
 
     x: np.ndarray
@@ -43,6 +47,7 @@ class ParticleState:
     kind: np.ndarray
     id: np.ndarray
     dummy_source: np.ndarray = field(default=None)
+    phase: np.ndarray = field(default=None)
 
     def __post_init__(self):
         self.x = np.ascontiguousarray(self.x, dtype=np.float64)
@@ -56,6 +61,9 @@ class ParticleState:
         if self.dummy_source is None:
             self.dummy_source = np.full(n, -1, dtype=np.int64)
         self.dummy_source = np.ascontiguousarray(self.dummy_source, dtype=np.int64).reshape(n)
+        if self.phase is None:
+            self.phase = np.zeros(n, dtype=np.int8)
+        self.phase = np.ascontiguousarray(self.phase, dtype=np.int8).reshape(n)
 
     @property
     def n(self) -> int:
@@ -86,7 +94,7 @@ class ParticleState:
         # particles: 0.05 against 0.53 ms an array), and it gives the same arrays
         return ParticleState(np.take(self.x, index, axis=0), np.take(self.u, index, axis=0),
                              np.take(self.p, index), np.take(self.kind, index),
-                             np.take(self.id, index), src)
+                             np.take(self.id, index), src, np.take(self.phase, index))
 
     @staticmethod
     def concatenate(parts: list["ParticleState"]) -> "ParticleState":
@@ -98,4 +106,5 @@ class ParticleState:
         return ParticleState(x, np.concatenate([s.u for s in parts]),
                              np.concatenate([s.p for s in parts]),
                              np.concatenate([s.kind for s in parts]),
-                             np.arange(x.shape[0]), src)
+                             np.arange(x.shape[0]), src,
+                             np.concatenate([s.phase for s in parts]))

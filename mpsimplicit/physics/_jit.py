@@ -141,7 +141,7 @@ def wall_planes(x, kind, point, normal, plane, depth):
 
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point, normal,
-                    d_min, mu, variable, log_law, nu_mol, scale, out, wall_u):
+                    d_min, mu, variable, log_law, nu_mol, scale, out, wall_u, slip):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = U - (d_j / d_i) (u_i -
@@ -156,7 +156,8 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
     ``log_law`` (needs ``variable``) the coefficient across plane ``k`` is
     ``max(mu_i, log_law_viscosity(|u_i,t|, d_i, nu_mol))``, once per row and plane. The
     sum times ``coef`` is multiplied by ``scale`` (the constant viscosity; 1 with
-    ``variable``) on the way out.
+    ``variable``) on the way out. Across a plane with ``slip[k]`` only the normal part of
+    ``u_i - U`` is extended (a free-slip wall: no tangential stress).
 
     Measured at 43k particles (40k dam break, one process, interleaved, the same bits),
     against the plane search per wall pair and signed rows: 12.3-14.6 -> 9.8-11.2 ms."""
@@ -216,6 +217,15 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
                 else:
                     w *= mu[i]
             f = -(1.0 + depth[j] / di) * w
+            if slip[k]:
+                un = 0.0
+                for a in range(m):
+                    un += (u[i, a] - wall_u[k, a]) * normal[k, a]
+                a0 += f * un * normal[k, 0]
+                a1 += f * un * normal[k, 1]
+                if m == 3:
+                    a2 += f * un * normal[k, 2]
+                continue
             a0 += f * (ui0 - wall_u[k, 0])
             a1 += f * (ui1 - wall_u[k, 1])
             if m == 3:
@@ -462,3 +472,65 @@ def porous_coefficients(x, u, lo, hi, porosity, darcy, forchheimer, dt, phi, dra
             phi[i] = 1.0
             drag[i] = 0.0
             c[i] = 1.0
+
+
+@njit(cache=True, parallel=True)
+def phase_fraction(rows, x, phase, kind, indptr, indices, period, re, out):
+    """``C_i = sum_j W_ij [phase_j = 0] / sum_j W_ij`` over fluid particles ``j`` within
+    ``re``, the row's own particle included when it is fluid (``W = (1 - r/re)^3``, 1 at
+    ``r = 0``); 1 where no fluid particle is near. ``rows`` unsigned."""
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        s = 0.0
+        sw = 0.0
+        if kind[i] == 0:
+            sw = 1.0
+            s = 1.0 if phase[i] == 0 else 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if kind[j] != 0:
+                continue
+            dx, dy, dz = disp_vector(x, i, j, period)
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= re2:
+                continue
+            t = 1.0 - np.sqrt(r2) / re
+            w = t * t * t
+            sw += w
+            if phase[j] == 0:
+                s += w
+        out[i] = s / sw if sw > 0.0 else 1.0
+
+
+@njit(cache=True, parallel=True)
+def normal_divergence(rows, x, normal, band, indptr, indices, period, re, wkind, out):
+    """``-d sum_j (n_j - n_i) . r_ij w_ij / r_ij^2 / sum_j w_ij`` over the neighbours ``j``
+    in the interface band (``band[j]``) within ``re``: the curvature ``-div n`` of the unit
+    normal field ``normal`` (N, d), the MPS divergence normalised by the weights the band
+    offers (exact for a linear field on any point set symmetric about ``x_i``). Rows off
+    the band, or without band neighbours, get 0."""
+    d = x.shape[1]
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        out[i] = 0.0
+        if not band[i]:
+            continue
+        s = 0.0
+        sw = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not band[j] or j == i:
+                continue
+            dx, dy, dz = disp_vector(x, i, j, period)
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 >= re2:
+                continue
+            w = weight(np.sqrt(r2), re, wkind)
+            t = (normal[j, 0] - normal[i, 0]) * dx + (normal[j, 1] - normal[i, 1]) * dy
+            if d == 3:
+                t += (normal[j, 2] - normal[i, 2]) * dz
+            s += t * w / r2
+            sw += w
+        out[i] = -d * s / sw if sw > 0.0 else 0.0

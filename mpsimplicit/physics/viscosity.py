@@ -33,6 +33,7 @@ import scipy.sparse as sp
 
 from .. import operators as ops
 from ..errors import BlowUpError
+from ..parameters import ConfigError
 from ..weights._jit import pair_laplacian_kernel
 from . import _jit
 
@@ -91,7 +92,8 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
         _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices,
                              kval, coef, walls.point, walls.normal, float(d_min), mu,
                              variable, log_law, float(nu_molecular),
-                             1.0 if variable else float(nu), out, walls.velocity)
+                             1.0 if variable else float(nu), out, walls.velocity,
+                             walls.slip)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)
@@ -170,6 +172,9 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     drag rate times ``dt`` on the diagonal (porous zones: ``u* (1 + dt D) - dt nu <lap u*>
     = u + dt f``). Returns the largest iteration count."""
     rows = np.asarray(rows, dtype=np.uint32)
+    if walls is not None and np.any(getattr(walls, "slip", ())):
+        raise ConfigError("free-slip wall planes need the explicit viscous term: set "
+                          "viscous_integration = 'explicit'")
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,
                                               d_min=d_min, lap_kind=lap_kind,

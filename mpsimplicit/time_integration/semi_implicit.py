@@ -18,7 +18,8 @@ from .. import operators as ops
 from ..boundaries import copy_dummy_pressure, wrap
 from ..errors import BlowUpError
 from ..particles import DUMMY, FLUID
-from ..physics import collision, rheology, shifting, turbulence, viscosity
+from ..physics import (collision, multiphase, rheology, shifting, surface_tension,
+                       turbulence, viscosity)
 from ..pressure.implicit import (SOURCES, SourceInputs, Truncation, assemble,
                                 detect_free_surface)
 from ..pressure.implicit.solver import SolveResult
@@ -51,6 +52,10 @@ def step(model, dt: float) -> StepInfo:
     s = model.state
     fluid = model.fluid_rows
     with phase(model, "explicit"):
+        if model.phases is not None:
+            # two fluids: each particle's fraction, density and viscosity (kept through
+            # the step; a reorder permutes them with the state)
+            model.props = model.phases.properties(model.geometry(), s)
         # the PPE's particles only: the source is read there (dummies take no part)
         n_old = (number_density(model, rows=np.flatnonzero(s.kind != DUMMY))
                  if model.source_needs_old_density else None)
@@ -78,6 +83,11 @@ def step(model, dt: float) -> StepInfo:
             system, b = pressure_system(model, n_star, n_old, surface, dt, div_u)
             if porous is not None:
                 b = b / porous[2][system.rows]      # the PPE for the density rho / c
+            if model.reference is not None:
+                # a filled domain: the Neumann problem is solvable only for a source of
+                # zero sum (the constant is its null vector); the held particle then
+                # sets the level and is no sink
+                b = b - b.mean()
         result = solve_pressure(model, system, b)
         n_unknowns = system.rows.size
     else:
@@ -85,7 +95,12 @@ def step(model, dt: float) -> StepInfo:
             result = state_equation_pressure(model, n_star, surface)
         n_unknowns = 0
     with phase(model, "correction"):
-        correct(model, dt, fluid, u_star, None if porous is None else porous[2])
+        scale = None if porous is None else porous[2]
+        if model.props is not None:
+            # two fluids: u = u* - (dt / rho_i) grad p (Shakibaeinia & Jin 2012), the form
+            # that the surface force (sigma / rho_i) kappa grad C balances (docs/method.md)
+            scale = model.rho / model.props.rho
+        correct(model, dt, fluid, u_star, scale)
     with phase(model, "boundaries"):
         collide(model, dt, fluid)
     if model.shifting != "none":
@@ -125,6 +140,8 @@ def explicit_acceleration(model, fluid, dt, porous=None):
                                  model.c_gradient, model.l0, model.smagorinsky, fluid,
                                  model.nu_t, strain=strain)
         nu = nu + model.nu_t
+    if model.phases is not None:
+        return two_fluid_acceleration(model, fluid)
     if model.viscous_implicit:
         # backward Euler on the velocity the body force and the last pressure gradient
         # leave, the gradient then handed back for the projection. With the body force
@@ -158,6 +175,32 @@ def explicit_acceleration(model, fluid, dt, porous=None):
         _jit.add_body_force(fluid, acc, model.body_force)
     else:
         _jit.add_scaled_body_force(fluid, acc, model.body_force, porous[0])
+    return acc
+
+
+def two_fluid_acceleration(model, fluid):
+    """Explicit terms with two fluids (``physics/multiphase.py``): the viscous term
+    ``(1 / rho_i) [sum_j mu_ij (u_j - u_i) K_ij + (grad u)^T . grad mu]`` (harmonic
+    ``mu_ij``; a turbulent ``nu_t`` adds ``rho_i nu_t`` to ``mu_i``), the surface force and
+    the body force."""
+    props = model.props
+    acc = np.zeros_like(model.state.u)
+    mu = props.mu if model.nu_t is None else props.mu + props.rho * model.nu_t
+    # the kernels take nu = mu / rho_0 (harmonic mean of mu), scaled by rho_0 / rho_i after
+    viscosity.acceleration(model.geometry(), model.state.u, mu / model.rho, model.weight,
+                           model.c_laplacian, fluid, acc, kind=model.state.kind,
+                           walls=model.walls, wall_velocity=model.wall_velocity,
+                           d_min=0.5 * model.l0, lap_kind=model.lap_kind,
+                           lap_coef=model.lap_coef, wall_friction=model.wall_friction,
+                           nu_molecular=float(model.phases.nu.min()))
+    multiphase.transposed_stress(model.geometry(), model.state.u, mu / model.rho,
+                                 props.fraction, model.weight, model.c_gradient, fluid, acc)
+    acc[fluid] *= (model.rho / props.rho[fluid])[:, None]
+    if model.phases.sigma > 0:
+        surface_tension.acceleration(model.geometry(), props.fraction, props.rho,
+                                     model.phases.sigma, model.weight, model.c_interface,
+                                     fluid, acc)
+    _jit.add_body_force(fluid, acc, model.body_force)
     return acc
 
 
@@ -203,6 +246,15 @@ def predicted_density(model):
 
 
 def free_surface(model, n_star, count=None):
+    if model.reference is not None:
+        # a domain that fluid fills: no free surface; the PPE particle nearest the
+        # reference point holds p = 0
+        s = model.state
+        surface = np.zeros(s.n, dtype=bool)
+        cand = np.flatnonzero(s.kind == FLUID)
+        d2 = ((s.x[cand] - model.reference) ** 2).sum(axis=1)
+        surface[cand[np.argmin(d2)]] = True
+        return surface
     if count is None:
         count = ops.neighbor_count(model.geometry(), model.c_density.re)
     return detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
@@ -215,10 +267,12 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
     s = model.state
     shift = model.rho * model.compressibility / dt**2
     truncate = model.c_amg is not None and model.amg_matrix == "truncated"
+    ratio = None if model.props is None else model.props.rho / model.rho
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace,
-                      amg_floor=model.amg_floor if truncate else None)
+                      amg_floor=model.amg_floor if truncate else None,
+                      density_ratio=ratio)
     # the compact-radius matrix of the AMG hierarchy, made only when the solver asks
     if truncate:
         system.hierarchy_matrix = Truncation(model.amg_floor, system.kept_nnz)
@@ -226,7 +280,8 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
         system.hierarchy_matrix = lambda: assemble(s.x, model.neighbors, s.kind, surface,
                                                    model.weight, model.c_amg, shift,
                                                    kind_lap=model.lap_kind,
-                                                   coef=model.amg_lap_coef).A
+                                                   coef=model.amg_lap_coef,
+                                                   density_ratio=ratio).A
     func, needs = SOURCES[model.source]
     g = model.geometry()
     if needs == "div_u" and div_u is None:
@@ -253,7 +308,8 @@ def solve_pressure(model, system, b):
     model.timers["amg_setup"] = model.timers.get("amg_setup", 0.0) + result.setup_time
     model.timers["cg_solve"] = model.timers.get("cg_solve", 0.0) + result.solve_time
     s.p[:] = 0.0
-    s.p[system.rows] = np.maximum(p, 0.0)
+    # negative pressures are clipped at a free surface's level, kept in a filled domain
+    s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
     copy_dummy_pressure(s)
     return result
 
@@ -278,7 +334,8 @@ def state_equation_pressure(model, n_star, surface):
 
 def correct(model, dt, fluid, u_star, scale=None):
     """``u = u* - (dt/rho) grad p`` (minimum-pressure gradient), ``x += dt (u - u*)``;
-    ``scale``: (N,) factor ``c = phi / (1 + dt D)`` of porous zones on the gradient."""
+    ``scale``: (N,) factor on the gradient, ``c = phi / (1 + dt D)`` of porous zones or
+    ``rho_0 / rho_i`` of two fluids."""
     s = model.state
     grad = ops.gradient(model.geometry(), s.p, model.weight, model.c_gradient, rows=fluid,
                         minimum=True, variant=model.gradient)

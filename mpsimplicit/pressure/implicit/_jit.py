@@ -95,3 +95,18 @@ def fill_rows(rows, indptr, indices, code, kval, coef, shift, row_start, a_indic
         a_indices[diag_pos] = r
         a_data[diag_pos] = diag
         diagonal[r] = diag
+
+
+@njit(cache=True, parallel=True)
+def scale_pairs_by_density(rows, indptr, indices, ratio, kval):
+    """``kval[q] *= 2 / (ratio_i + ratio_j)`` for the stored pairs of ``rows`` within the
+    Laplacian's radius (``kval >= 0``), ``ratio = rho / rho_0``: the pair coefficient of
+    ``div((rho_0 / rho) grad p)`` with the arithmetic mean density of the pair, which
+    keeps the matrix symmetric (a variable-density PPE, ``physics/multiphase.py``)."""
+    for r in prange(rows.size):
+        i = rows[r]
+        ri = ratio[i]
+        for q in range(indptr[i], indptr[i + 1]):
+            k = kval[q]
+            if k >= 0.0:
+                kval[q] = k * (2.0 / (ri + ratio[indices[q]]))

@@ -38,7 +38,7 @@ class PPESystem:
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
              coef: float | None = None, workspace: Workspace | None = None,
-             amg_floor: float | None = None) -> PPESystem:
+             amg_floor: float | None = None, density_ratio=None) -> PPESystem:
     """Build the PPE matrix for the non-surface fluid and wall particles.
 
     Parameters
@@ -52,6 +52,9 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     workspace's arrays and is overwritten by the next assembly with the same workspace;
     without one, every array is new. amg_floor : with it, the rows' lengths under the
     AMG hierarchy's truncation at this floor are counted too (``PPESystem.kept_nnz``).
+    density_ratio : (N,) ``rho_i / rho_0`` of two fluids (``physics/multiphase.py``): the
+    matrix is then ``-div((rho_0 / rho) grad)``, each pair's entry divided by the pair's
+    mean ratio (symmetric still); None: one density.
     """
     ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
@@ -73,6 +76,9 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     kval = neighbors.pair_scratch()
     pair_laplacian_kernel(rows32, x, neighbors.indptr, neighbors.indices, neighbors.period,
                           c.re, weight.code, int(kind_lap), kval)
+    if density_ratio is not None:
+        _jit.scale_pairs_by_density(rows32, neighbors.indptr, neighbors.indices,
+                                    np.asarray(density_ratio, dtype=np.float64), kval)
     # the rows' lengths first, then one pass over the pairs into the packed CSR arrays
     row_nnz = ws.get("row_nnz", m, np.int64)
     kept_nnz = ws.get("kept_nnz", m, np.int64)
