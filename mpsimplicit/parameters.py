@@ -244,6 +244,11 @@ SOLVER = [
     P("surface_tension", "float", 0.0, "N/m",
       "multiphase: surface tension coefficient sigma between the two fluids (CSF, "
       "Brackbill et al. 1992); 0: none", 0.0),
+    P("capillary_cfl", "float", 0.1, "-",
+      "multiphase with surface tension: dt <= capillary_cfl sqrt(rho_mean l0^3 / (2 pi "
+      "sigma)), Brackbill et al. (1992)'s capillary limit (its stability bound is 1; the "
+      "rising bubble needs 0.1 for a rise velocity within 3% of the dt-converged one, "
+      "docs/validation-findings.md)", 0.0, 1.0, low_open=True),
     P("re_interface", "float", 3.0, "l0",
       "multiphase: radius of the particle fractions and of the interface's normal and "
       "curvature", 1.0, low_open=True),
@@ -356,6 +361,7 @@ _GROUP_OF = {
     "zone_permeability": "porous",
     "multiphase": "multiphase", "rho_2": "multiphase", "nu_2": "multiphase",
     "surface_tension": "multiphase", "re_interface": "multiphase",
+    "capillary_cfl": "multiphase",
     "collision_distance": "collisions", "restitution": "collisions",
     "shifting": "collisions", "shifting_coefficient": "collisions",
     "shifting_surface": "collisions",

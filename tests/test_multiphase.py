@@ -170,3 +170,62 @@ def test_slip_wall_leaves_a_tangential_flow_alone():
             assert np.all(acc[near_floor, 0] < -1e-3)
         else:
             assert np.abs(acc[middle]).max() < 1e-10
+
+
+def test_still_two_layer_tank_is_hydrostatic():
+    """A light layer (rho_2 = 500) over water in an open tank stays at rest, and the floor
+    carries g (rho_1 h_1 + rho_2 h_2) to 1% (one density for both would be 32% off)."""
+    from mpsimplicit.particles import tank
+    from mpsimplicit.time_integration import semi_implicit  # noqa: F401
+
+    l0, W, H = 0.015, 0.3, 0.3
+    nl = layers_needed(4.0 * l0, l0)
+    walls, planes = tank([W], 0.45, l0, nl)
+    water = fluid_block([W, H], l0)
+    water.phase[:] = (water.x[:, 1] > H / 2).astype(np.int8)
+    state = ParticleState.concatenate([walls, water])
+    model = Model(state, Boundary(planes, np.full(2, -0.2), np.array([0.5, 1.0])),
+                  {"l0": l0, "multiphase": "particle_fraction", "rho_2": 500.0,
+                   "nu_2": 1e-6}, velocity_scale=2.4)
+    floor = []
+    for k in range(240):
+        model.step(model.time_step())
+        s = model.state
+        if k >= 160:
+            sel = ((s.kind == WALL) & (np.abs(s.x[:, 1] + 0.5 * l0) < 0.1 * l0)
+                   & (s.x[:, 0] > 3 * l0) & (s.x[:, 0] < W - 3 * l0))
+            floor.append(s.p[sel].mean())
+    s = model.state
+    f = s.kind == FLUID
+    assert np.abs(s.u[f]).max() < 0.05
+    # the floor's wall particles sit l0/2 below the fluid
+    expected = 9.81 * (1000.0 * (H / 2 + l0 / 2) + 500.0 * H / 2)
+    assert np.mean(floor) == pytest.approx(expected, rel=0.01)
+    assert set(model.output_fields()) >= {"phase", "fraction", "density"}
+
+
+def test_two_fluid_restart_is_bitwise_identical(tmp_path):
+    """The phases are in the checkpoint, the fractions recomputed at every step: a
+    restarted rising bubble repeats the run bit for bit."""
+    from mpsimplicit import Simulation, read
+
+    kw = dict(l0=0.05, output_interval=0.05)
+    m, c = cases.build("rising_bubble", t_end=0.2, **kw)
+    Simulation(m, 0.2, 0.05, path=tmp_path / "A" / "b.h5", case="rising_bubble",
+               config=c).run()
+    m, c = cases.build("rising_bubble", t_end=0.1, **kw)
+    Simulation(m, 0.1, 0.05, path=tmp_path / "B" / "b.h5", case="rising_bubble",
+               config=c).run()
+    Simulation.restart(tmp_path / "B" / "b.checkpoint.h5", t_end=0.2).run()
+    fa, fb = read(tmp_path / "A" / "b.h5")[-1], read(tmp_path / "B" / "b.h5")[-1]
+    for k in ("x", "u", "p"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    for k in ("phase", "fraction", "density"):
+        assert np.array_equal(fa.fields[k], fb.fields[k]), k
+    b = (fa.kind == FLUID) & (fa.fields["phase"] == 1)
+    assert fa.u[b, 1].mean() > 0.01          # the bubble is rising
+
+
+def test_density_ratio_beyond_the_validation_warns():
+    with pytest.warns(RuntimeWarning, match="density ratio of 1e"):
+        cases.build("rising_bubble", l0=0.05, rho_2=1.0)

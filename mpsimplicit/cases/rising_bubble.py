@@ -37,7 +37,7 @@ PARAMETERS = [
 DEFAULTS = {"l0": 0.02, "rho": 1000.0, "nu": 0.01, "multiphase": "particle_fraction",
             "rho_2": 100.0, "nu_2": 0.01, "surface_tension": 24.5,
             "body_force": [0.0, -0.98], "t_end": 3.0, "output_interval": 0.05,
-            "viscous_integration": "explicit", "dt_max": 0.01}
+            "viscous_integration": "explicit", "dt_max": 0.01}  # the capillary limit sets dt
 
 
 def build(config: dict) -> Model:

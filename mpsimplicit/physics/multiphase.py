@@ -31,6 +31,7 @@ Lagrangian, no fraction is advected.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,8 @@ from ..particles import FLUID
 from . import _jit
 
 MULTIPHASE = ("none", "particle_fraction")
+#: the largest density ratio of the validation (the rising bubble); larger ones warn
+DENSITY_RATIO_TESTED = 10.0
 
 
 @dataclass
@@ -57,7 +60,8 @@ class TwoFluids:
     """The two fluids: densities ``rho`` (2,), kinematic viscosities ``nu`` (2,), surface
     tension ``sigma`` [N/m] and the fraction's radius ``re`` [m]."""
 
-    def __init__(self, rho, nu, sigma: float, re: float):
+    def __init__(self, rho, nu, sigma: float, re: float, capillary_cfl: float = 0.1):
+        self.capillary_cfl = float(capillary_cfl)
         self.rho = np.asarray(rho, dtype=float)
         self.nu = np.asarray(nu, dtype=float)
         self.mu = self.rho * self.nu
@@ -83,8 +87,17 @@ class TwoFluids:
                               f"built: two fluids run with the implicit pressure, a "
                               f"Newtonian rheology, no porous zones and the explicit "
                               f"viscous term")
+        ratio = max(cfg["rho"], cfg["rho_2"]) / min(cfg["rho"], cfg["rho_2"])
+        if ratio > DENSITY_RATIO_TESTED:
+            warnings.warn(f"two fluids with a density ratio of {ratio:.3g}: this model was "
+                          f"validated up to {DENSITY_RATIO_TESTED:g}, and blew up within "
+                          f"30 steps at 100 and 1000 (the rising bubble; the projection "
+                          f"over-corrects particles of the light fluid next to the heavy "
+                          f"one, docs/validation-findings.md, item 7)", RuntimeWarning,
+                          stacklevel=3)
         return cls((cfg["rho"], cfg["rho_2"]), (cfg["nu"], cfg["nu_2"]),
-                   cfg["surface_tension"], cfg["re_interface"] * cfg["l0"])
+                   cfg["surface_tension"], cfg["re_interface"] * cfg["l0"],
+                   cfg["capillary_cfl"])
 
     def properties(self, geom, state) -> Properties:
         """``C``, ``rho`` and ``mu`` of every particle, at the positions of ``geom``."""
@@ -108,11 +121,12 @@ class TwoFluids:
             raise ConfigError("particle phases must be 0 (the first fluid) or 1 (the second)")
 
     def time_step_limit(self, l0: float, dim: int) -> float:
-        """Brackbill et al. (1992)'s capillary limit ``dt <= sqrt(rho_mean l0^3 /
-        (2 pi sigma))`` (inf without surface tension)."""
+        """``capillary_cfl`` times Brackbill et al. (1992)'s capillary limit ``sqrt(rho_mean
+        l0^3 / (2 pi sigma))`` (inf without surface tension)."""
         if self.sigma <= 0:
             return np.inf
-        return float(np.sqrt(self.rho.mean() * l0 ** 3 / (2.0 * np.pi * self.sigma)))
+        return float(self.capillary_cfl
+                     * np.sqrt(self.rho.mean() * l0 ** 3 / (2.0 * np.pi * self.sigma)))
 
 
 def transposed_stress(geom, u, mu, fraction, weight, c_grad, rows, out):

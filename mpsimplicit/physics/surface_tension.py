@@ -2,8 +2,17 @@
 Kothe & Zemach (1992), "A continuum method for modeling surface tension", J. Comput.
 Phys. 100:335-354, on the particle fractions of ``physics/multiphase.py``.
 
-``a_i = (sigma / rho_i) kappa_i grad C_i``, ``C`` the first fluid's fraction (smooth over
-``re_interface``). ``grad C`` is the corrected MPS gradient (exact for linear fields). In
+The force per volume is Brackbill et al.'s density-scaled one, ``sigma kappa grad C rho /
+rho_mean`` with ``rho_mean = (rho_1 + rho_2) / 2``, so per unit mass ``a_i = (sigma /
+rho_mean) kappa_i grad C_i``. Across the interface it integrates to the same jump
+``sigma kappa`` as the plain ``sigma kappa grad C`` (``rho`` is linear in ``C``), and it
+moves the force towards the heavy side: the plain force over ``rho_i`` accelerates the
+light side's band particles by up to ``rho_1 / rho_2`` times more. Measured on the static
+bubble (``validation/laplace.py``, density ratio 10, R/l0 = 6.25 / 12.5 / 25): the jump
+is 0.96 / 1.01 / 1.02 of ``sigma / R`` with it, 1.06 / 1.07 / 1.07 with the plain force
+over ``rho_i`` (docs/validation-findings.md, item 7). ``C`` is the first fluid's fraction
+(smooth over ``re_interface``). ``grad C`` is the corrected MPS gradient (exact for linear
+fields). In
 the interface band (``|grad C| re >= BAND``) the unit normal ``n = grad C / |grad C|``
 points into the first fluid, and the curvature is ``kappa = -div n``, the MPS divergence
 normalised by the weights of the band's own particles
@@ -46,9 +55,10 @@ def curvature(geom, fraction, weight, c_int, rows):
     return kappa, grad, band
 
 
-def acceleration(geom, fraction, rho, sigma: float, weight, c_int, rows, out):
-    """Add ``(sigma / rho_i) kappa_i grad C_i`` to ``out`` (N, d) for ``rows``; returns
-    the curvature (N,)."""
+def acceleration(geom, fraction, rho_mean: float, sigma: float, weight, c_int, rows, out):
+    """Add ``(sigma / rho_mean) kappa_i grad C_i`` to ``out`` (N, d) for ``rows``
+    (Brackbill et al.'s density-scaled force; module docstring); returns the curvature
+    (N,)."""
     kappa, grad, _ = curvature(geom, fraction, weight, c_int, rows)
-    out[rows] += (sigma * kappa[rows] / rho[rows])[:, None] * grad[rows]
+    out[rows] += (sigma * kappa[rows] / rho_mean)[:, None] * grad[rows]
     return kappa

@@ -197,9 +197,9 @@ def two_fluid_acceleration(model, fluid):
                                  props.fraction, model.weight, model.c_gradient, fluid, acc)
     acc[fluid] *= (model.rho / props.rho[fluid])[:, None]
     if model.phases.sigma > 0:
-        surface_tension.acceleration(model.geometry(), props.fraction, props.rho,
-                                     model.phases.sigma, model.weight, model.c_interface,
-                                     fluid, acc)
+        surface_tension.acceleration(model.geometry(), props.fraction,
+                                     float(model.phases.rho.mean()), model.phases.sigma,
+                                     model.weight, model.c_interface, fluid, acc)
     _jit.add_body_force(fluid, acc, model.body_force)
     return acc
 
