@@ -26,3 +26,17 @@ def neighbors_for(x, cutoff, period=None, skin=0.0):
     nl = NeighborList(cutoff, skin, np.zeros(d) if period is None else period)
     nl.build(x)
     return nl
+
+
+def run_and_restart(tmp_path, case, t_end, output_interval, **overrides):
+    """Run ``case`` to ``t_end`` in one go, and again to ``t_end / 2`` then restarted from
+    its checkpoint to ``t_end``; returns the two runs' last frames (for bit-for-bit
+    restart tests)."""
+    from mpsimplicit import Simulation, cases, read
+
+    for name, t in (("A", t_end), ("B", 0.5 * t_end)):
+        m, c = cases.build(case, t_end=t, output_interval=output_interval, **overrides)
+        Simulation(m, t, output_interval, path=tmp_path / name / "r.h5", case=case,
+                   config=c).run()
+    Simulation.restart(tmp_path / "B" / "r.checkpoint.h5", t_end=t_end).run()
+    return read(tmp_path / "A" / "r.h5")[-1], read(tmp_path / "B" / "r.h5")[-1]

@@ -207,17 +207,9 @@ def test_still_two_layer_tank_is_hydrostatic():
 def test_two_fluid_restart_is_bitwise_identical(tmp_path):
     """The phases are in the checkpoint, the fractions recomputed at every step: a
     restarted rising bubble repeats the run bit for bit."""
-    from mpsimplicit import Simulation, read
+    from conftest import run_and_restart
 
-    kw = dict(l0=0.05, output_interval=0.05)
-    m, c = cases.build("rising_bubble", t_end=0.2, **kw)
-    Simulation(m, 0.2, 0.05, path=tmp_path / "A" / "b.h5", case="rising_bubble",
-               config=c).run()
-    m, c = cases.build("rising_bubble", t_end=0.1, **kw)
-    Simulation(m, 0.1, 0.05, path=tmp_path / "B" / "b.h5", case="rising_bubble",
-               config=c).run()
-    Simulation.restart(tmp_path / "B" / "b.checkpoint.h5", t_end=0.2).run()
-    fa, fb = read(tmp_path / "A" / "b.h5")[-1], read(tmp_path / "B" / "b.h5")[-1]
+    fa, fb = run_and_restart(tmp_path, "rising_bubble", 0.2, 0.05, l0=0.05)
     for k in ("x", "u", "p"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     for k in ("phase", "fraction", "density"):

@@ -171,17 +171,10 @@ def test_forchheimer_channel_reaches_the_bulk_velocity(tmp_path, integration):
 def test_porous_restart_is_bitwise_identical(tmp_path):
     """phi, D and c are recomputed from the state at every step, so a restart of a
     porous-bed run repeats it bit for bit, its porosity field included."""
-    from mpsimplicit import Simulation, read
+    from conftest import run_and_restart
 
-    kw = dict(l0=0.105 / 21, permeability=1.1025e-5, output_interval=5.0)
-    m, c = cases.build("porous_channel", t_end=20.0, **kw)
-    Simulation(m, 20.0, 5.0, path=tmp_path / "A" / "p.h5", case="porous_channel",
-               config=c).run()
-    m, c = cases.build("porous_channel", t_end=10.0, **kw)
-    Simulation(m, 10.0, 5.0, path=tmp_path / "B" / "p.h5", case="porous_channel",
-               config=c).run()
-    Simulation.restart(tmp_path / "B" / "p.checkpoint.h5", t_end=20.0).run()
-    fa, fb = read(tmp_path / "A" / "p.h5")[-1], read(tmp_path / "B" / "p.h5")[-1]
+    fa, fb = run_and_restart(tmp_path, "porous_channel", 20.0, 5.0, l0=0.105 / 21,
+                             permeability=1.1025e-5)
     for k in ("x", "u", "p"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     assert np.array_equal(fa.fields["porosity"], fb.fields["porosity"])

@@ -193,16 +193,11 @@ def test_viscoplastic_restart_is_bitwise_identical(tmp_path):
     """The apparent viscosity is recomputed from the state at every step, so a restart of
     a Herschel-Bulkley run (implicit viscous term) repeats it bit for bit, its output
     field included."""
-    from mpsimplicit import Simulation, read
+    from conftest import run_and_restart
     from validation.viscoplastic import FLUID_SETTINGS
 
-    kw = dict(FLUID_SETTINGS, l0=1e-3 / 12, output_interval=0.05)
-    m, c = cases.build("poiseuille", t_end=0.2, **kw)
-    Simulation(m, 0.2, 0.05, path=tmp_path / "A" / "p.h5", case="poiseuille", config=c).run()
-    m, c = cases.build("poiseuille", t_end=0.1, **kw)
-    Simulation(m, 0.1, 0.05, path=tmp_path / "B" / "p.h5", case="poiseuille", config=c).run()
-    Simulation.restart(tmp_path / "B" / "p.checkpoint.h5", t_end=0.2).run()
-    fa, fb = read(tmp_path / "A" / "p.h5")[-1], read(tmp_path / "B" / "p.h5")[-1]
+    fa, fb = run_and_restart(tmp_path, "poiseuille", 0.2, 0.05, l0=1e-3 / 12,
+                             **FLUID_SETTINGS)
     for k in ("x", "u", "p"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     assert np.array_equal(fa.fields["nu_app"], fb.fields["nu_app"])
