@@ -68,12 +68,12 @@ def test_density_weighted_ppe_is_symmetric_and_reduces_to_one_fluid():
     A = assemble(x, geom.neighbors, kind, surface, w, c, density_ratio=ratio).A
     assert abs(A - A.T).max() <= 1e-12 * abs(A).max()
     assert np.linalg.eigvalsh(A.toarray()).min() > 0
-    # a pair across the jump takes the mean density: 2 / (1 + 1e-3) of the one-fluid entry
+    # a pair across the jump takes the mean mobility: (1 + 1e3) / 2 of the one-fluid entry
     B = A.toarray()
     rows = np.flatnonzero(~surface)
     i, j = next((a, b) for a in range(rows.size) for b in range(rows.size)
                 if ratio[rows[a]] == 1.0 and ratio[rows[b]] < 1 and one[a, b] != 0)
-    assert B[i, j] == pytest.approx(one[i, j] * 2 / (1 + 1e-3), rel=1e-13)
+    assert B[i, j] == pytest.approx(one[i, j] * (1 + 1e3) / 2, rel=1e-13)
 
 
 def test_flat_interface_has_no_curvature():

@@ -5,8 +5,8 @@ N/m, R = 0.25 m) in a closed 1 m x 1 m box, the bubble in the middle, no gravity
 to t = 0.5 s. The jump is the mean pressure of the fluid more than 3 l0 inside the
 interface less that of the fluid more than 3 l0 outside it, averaged over the frames with
 t >= 0.25 s, against ``sigma / R`` = 98 Pa; at R/l0 = 6.25, 12.5, 25. Threshold, set
-before the runs: within 5% at the finest (asserted; 1.8% measured). A regression guard,
-10% at the coarsest, is asserted in the quick subset too (3.9% measured). The plain
+before the runs: within 5% at the finest (asserted; 1.7% measured). A regression guard,
+10% at the coarsest, is asserted in the quick subset too (2.9% measured). The plain
 surface force over each particle's density gave 6-7% high at every resolution
 (docs/validation-findings.md, item 7). The spurious currents are reported as the
 capillary number ``mu_1 |u|_max / sigma`` of the last frame.

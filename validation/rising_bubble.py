@@ -13,7 +13,7 @@ centroid at t = 3 s. The targets, set before the runs from the agreement particl
 report on this case: rise-velocity RRMSE <= 0.05, largest rise velocity within 5%,
 centroid at t = 3 s within 2%. They are **reported, not asserted**: the particle-fraction
 model misses them (docs/validation-findings.md, item 7, which lists what was measured).
-Asserted is a regression guard on the coarse run (rise-velocity RRMSE <= 0.15; 0.123
+Asserted is a regression guard on the coarse run (rise-velocity RRMSE <= 0.15; 0.102
 measured) and that the finer run is not worse on the rise velocity. Implicit pressure
 only (two fluids, ``physics/multiphase.py``).
 """

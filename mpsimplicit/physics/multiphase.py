@@ -20,8 +20,12 @@ How they enter the step (``time_integration/semi_implicit.py``):
   leaves out where ``mu`` varies (:func:`transposed_stress`, in the interface band only);
 - pressure: the PPE becomes ``div((rho_0 / rho) grad p) = (rho_0 / dt) div u*`` (the
   source as in one fluid, with ``rho_0 = rho``), each pair's matrix entry taken with the
-  pair's mean density, so the matrix stays symmetric positive definite; the correction is
-  ``u = u* - (dt / rho_i) grad p``;
+  pair's mean mobility ``(rho_0 / rho_i + rho_0 / rho_j) / 2``, so the matrix stays
+  symmetric positive definite; the correction is ``u = u* - (dt / rho_i) grad p``, whose
+  divergence pairs the two particles' mobilities the same way (with the pair's mean
+  density in the matrix instead, a light particle next to heavy ones was corrected up to
+  the density ratio times what the PPE assumed, and density ratios of 100 and 1000 blew
+  up);
 - surface tension (``physics/surface_tension.py``), the continuum surface force on the
   smooth fraction ``C``.
 
@@ -42,7 +46,7 @@ from ..particles import FLUID
 from . import _jit
 
 MULTIPHASE = ("none", "particle_fraction")
-#: the largest density ratio of the validation (the rising bubble); larger ones warn
+#: the largest density ratio of the validation (the bubbles); larger ones run and warn
 DENSITY_RATIO_TESTED = 10.0
 
 
@@ -89,12 +93,11 @@ class TwoFluids:
                               f"viscous term")
         ratio = max(cfg["rho"], cfg["rho_2"]) / min(cfg["rho"], cfg["rho_2"])
         if ratio > DENSITY_RATIO_TESTED:
-            warnings.warn(f"two fluids with a density ratio of {ratio:.3g}: this model was "
-                          f"validated up to {DENSITY_RATIO_TESTED:g}, and blew up within "
-                          f"30 steps at 100 and 1000 (the rising bubble; the projection "
-                          f"over-corrects particles of the light fluid next to the heavy "
-                          f"one, docs/validation-findings.md, item 7)", RuntimeWarning,
-                          stacklevel=3)
+            warnings.warn(f"two fluids with a density ratio of {ratio:.3g}: this model is "
+                          f"validated up to {DENSITY_RATIO_TESTED:g} (the rising bubble and "
+                          f"the static bubble); Hysing et al.'s ratio-1000 case runs, with "
+                          f"no reference to compare it with (docs/validation-findings.md, "
+                          f"item 7)", RuntimeWarning, stacklevel=3)
         return cls((cfg["rho"], cfg["rho_2"]), (cfg["nu"], cfg["nu_2"]),
                    cfg["surface_tension"], cfg["re_interface"] * cfg["l0"],
                    cfg["capillary_cfl"])

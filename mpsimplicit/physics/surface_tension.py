@@ -9,7 +9,7 @@ rho_mean) kappa_i grad C_i``. Across the interface it integrates to the same jum
 moves the force towards the heavy side: the plain force over ``rho_i`` accelerates the
 light side's band particles by up to ``rho_1 / rho_2`` times more. Measured on the static
 bubble (``validation/laplace.py``, density ratio 10, R/l0 = 6.25 / 12.5 / 25): the jump
-is 0.96 / 1.01 / 1.02 of ``sigma / R`` with it, 1.06 / 1.07 / 1.07 with the plain force
+is 0.97 / 1.02 / 1.02 of ``sigma / R`` with it, 1.06 / 1.07 / 1.07 with the plain force
 over ``rho_i`` (docs/validation-findings.md, item 7). ``C`` is the first fluid's fraction
 (smooth over ``re_interface``). ``grad C`` is the corrected MPS gradient (exact for linear
 fields). In

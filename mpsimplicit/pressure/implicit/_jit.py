@@ -99,14 +99,15 @@ def fill_rows(rows, indptr, indices, code, kval, coef, shift, row_start, a_indic
 
 @njit(cache=True, parallel=True)
 def scale_pairs_by_density(rows, indptr, indices, ratio, kval):
-    """``kval[q] *= 2 / (ratio_i + ratio_j)`` for the stored pairs of ``rows`` within the
-    Laplacian's radius (``kval >= 0``), ``ratio = rho / rho_0``: the pair coefficient of
-    ``div((rho_0 / rho) grad p)`` with the arithmetic mean density of the pair, which
-    keeps the matrix symmetric (a variable-density PPE, ``physics/multiphase.py``)."""
+    """``kval[q] *= (1 / ratio_i + 1 / ratio_j) / 2`` for the stored pairs of ``rows``
+    within the Laplacian's radius (``kval >= 0``), ``ratio = rho / rho_0``: the pair
+    coefficient of ``div((rho_0 / rho) grad p)`` with the pair's mean mobility ``1 / rho``,
+    the pairing that the correction ``-(dt / rho_i) grad p`` gives the divergence, and
+    symmetric (a variable-density PPE, ``physics/multiphase.py``)."""
     for r in prange(rows.size):
         i = rows[r]
-        ri = ratio[i]
+        mi = 1.0 / ratio[i]
         for q in range(indptr[i], indptr[i + 1]):
             k = kval[q]
             if k >= 0.0:
-                kval[q] = k * (2.0 / (ri + ratio[indices[q]]))
+                kval[q] = k * (0.5 * (mi + 1.0 / ratio[indices[q]]))

@@ -53,8 +53,8 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     without one, every array is new. amg_floor : with it, the rows' lengths under the
     AMG hierarchy's truncation at this floor are counted too (``PPESystem.kept_nnz``).
     density_ratio : (N,) ``rho_i / rho_0`` of two fluids (``physics/multiphase.py``): the
-    matrix is then ``-div((rho_0 / rho) grad)``, each pair's entry divided by the pair's
-    mean ratio (symmetric still); None: one density.
+    matrix is then ``-div((rho_0 / rho) grad)``, each pair's entry times the pair's mean
+    of ``rho_0 / rho`` (symmetric still); None: one density.
     """
     ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
