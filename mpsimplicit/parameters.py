@@ -246,8 +246,8 @@ SOLVER = [
       "Brackbill et al. 1992); 0: none", 0.0),
     P("capillary_cfl", "float", 0.1, "-",
       "multiphase with surface tension: dt <= capillary_cfl sqrt(rho_mean l0^3 / (2 pi "
-      "sigma)), Brackbill et al. (1992)'s capillary limit (its stability bound is 1; the "
-      "rising bubble needs 0.1 for a rise velocity within 3% of the dt-converged one, "
+      "sigma)), Brackbill et al. (1992)'s capillary limit (its stability bound is 1; at 0.1 "
+      "the rising bubble's largest rise velocity is within 2% of that at half the step, "
       "docs/validation-findings.md)", 0.0, 1.0, low_open=True),
     P("re_interface", "float", 3.0, "l0",
       "multiphase: radius of the particle fractions and of the interface's normal and "

@@ -221,3 +221,25 @@ def test_two_fluid_restart_is_bitwise_identical(tmp_path):
 def test_density_ratio_beyond_the_validation_warns():
     with pytest.warns(RuntimeWarning, match="density ratio of 1e"):
         cases.build("rising_bubble", l0=0.05, rho_2=1.0)
+
+
+def test_sphere_curvature_3d():
+    """3D: a ball of the first fluid has curvature -div n = 2/R (the |grad C|-weighted
+    mean over the band, as the surface force integrates it)."""
+    R, n = 6.0, 22
+    g = np.arange(n) - (n - 1) / 2
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    x = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+    phase = (np.linalg.norm(x, axis=1) >= R).astype(np.int8)
+    nl = NeighborList(3.0, 0.0, np.zeros(3), np.zeros(3), spacing=1.0)
+    nl.build(x)
+    geom = ops.Geometry.of(x, nl)
+    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
+    p = two.properties(geom, _state(x, phase))
+    w = get_weight("koshizuka")
+    c = lattice_constants(w, 3.0, 1.0, 3)
+    rows = np.flatnonzero(np.linalg.norm(x, axis=1) < R + 4)
+    kappa, grad, band = surface_tension.curvature(geom, p.fraction, w, c, rows)
+    gm = np.linalg.norm(grad, axis=1)
+    mean = np.sum((kappa * gm)[rows]) / np.sum(gm[rows])
+    assert mean * R == pytest.approx(2.0, abs=0.1), mean * R          # 2.017 measured

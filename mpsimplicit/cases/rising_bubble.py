@@ -1,4 +1,4 @@
-"""A bubble rising in a closed box (Hysing et al. 2009, 2D test case 1); 3 s of flow in about a minute at the default l0.
+"""A bubble rising in a closed box (Hysing et al. 2009, 2D test case 1); 3 s of flow in about two minutes at the default l0.
 
 Hysing, Turek, Kuzmin, Parolini, Burman, Ganesan & Tobiska (2009), "Quantitative benchmark
 computations of two-dimensional bubble dynamics", Int. J. Numer. Meth. Fluids
