@@ -7,7 +7,8 @@ one fills the box ``[0, 1] x [0, 2]`` m: no-slip walls at the bottom and the top
 free-slip side walls (``side_walls``). Test case 1: heavy fluid ``rho = 1000``, ``mu =
 10``; bubble ``rho_2 = 100``, ``mu_2 = 1``; ``sigma = 24.5``; ``g = 0.98`` (Reynolds number
 35, Eotvos number 10). Test case 2 is ``--set rho_2=1 --set nu_2=0.1 --set
-surface_tension=1.96`` (the bubble breaks up; no reference curves here).
+surface_tension=1.96``, a density ratio of 1000: it runs (with a warning that ratios above
+10 are not validated), and no reference curves for it are bundled.
 
 Two fluids by particle fractions (``physics/multiphase.py``) with surface tension
 (``physics/surface_tension.py``). The box is full, so the pressure is measured from its

@@ -97,8 +97,8 @@ def step(model, dt: float) -> StepInfo:
     with phase(model, "correction"):
         scale = None if porous is None else porous[2]
         if model.props is not None:
-            # two fluids: u = u* - (dt / rho_i) grad p (Shakibaeinia & Jin 2012), the form
-            # that the surface force (sigma / rho_i) kappa grad C balances (docs/method.md)
+            # two fluids: u = u* - (dt / rho_i) grad p (Shakibaeinia & Jin 2012), whose
+            # divergence pairs the mobilities as the PPE's entries do (docs/method.md)
             scale = model.rho / model.props.rho
         correct(model, dt, fluid, u_star, scale)
     with phase(model, "boundaries"):
