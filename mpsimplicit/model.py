@@ -317,7 +317,7 @@ class Model:
         dt = timestep.stable_dt(None, self.l0, nu, c["cfl"], c["visc_number"],
                                 c["dt_max"], c["dt"], self.sound_speed, umax=umax)
         if self.phases is not None and c["dt"] <= 0:
-            dt = min(dt, self.phases.time_step_limit(self.l0, self.state.dim))
+            dt = min(dt, self.phases.time_step_limit(self.l0))
         return dt
 
     def step(self, dt: float):

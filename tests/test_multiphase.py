@@ -20,9 +20,23 @@ def _lattice(n, l0=1.0):
 
 
 def _geometry(x, re):
-    nl = NeighborList(re, 0.0, np.zeros(2), np.zeros(2), spacing=1.0)
+    d = x.shape[1]
+    nl = NeighborList(re, 0.0, np.zeros(d), np.zeros(d), spacing=1.0)
     nl.build(x)
     return ops.Geometry.of(x, nl)
+
+
+def _weighted_curvature(x, phase, rows):
+    """The curvature's mean over the band weighted by |grad C| (what the surface force
+    integrates), ``re_interface = 3`` on unit spacing."""
+    geom = _geometry(x, 3.0)
+    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
+    p = two.properties(geom, _state(x, phase))
+    w = get_weight("koshizuka")
+    c = lattice_constants(w, 3.0, 1.0, x.shape[1])
+    kappa, grad, _ = surface_tension.curvature(geom, p.fraction, w, c, rows)
+    g = np.linalg.norm(grad, axis=1)
+    return np.sum((kappa * g)[rows]) / np.sum(g[rows])
 
 
 def _state(x, phase):
@@ -103,15 +117,8 @@ def test_disc_curvature(radius, tol, drop):
         x = _lattice(n) + rng.uniform(-jitter, jitter, (n * n, 2))
         inside = np.linalg.norm(x, axis=1) < radius
         phase = (~inside if drop else inside).astype(np.int8)
-        geom = _geometry(x, 3.0)
-        two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
-        p = two.properties(geom, _state(x, phase))
-        w = get_weight("koshizuka")
-        c = lattice_constants(w, 3.0, 1.0, 2)
         rows = np.flatnonzero(np.linalg.norm(x, axis=1) < radius + 6)
-        kappa, grad, band = surface_tension.curvature(geom, p.fraction, w, c, rows)
-        g = np.linalg.norm(grad, axis=1)
-        mean = np.sum((kappa * g)[rows]) / np.sum(g[rows])
+        mean = _weighted_curvature(x, phase, rows)
         sign = 1.0 if drop else -1.0
         assert sign * mean * radius == pytest.approx(1.0, abs=tol), (jitter, mean * radius)
 
@@ -231,15 +238,6 @@ def test_sphere_curvature_3d():
     X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
     x = np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
     phase = (np.linalg.norm(x, axis=1) >= R).astype(np.int8)
-    nl = NeighborList(3.0, 0.0, np.zeros(3), np.zeros(3), spacing=1.0)
-    nl.build(x)
-    geom = ops.Geometry.of(x, nl)
-    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
-    p = two.properties(geom, _state(x, phase))
-    w = get_weight("koshizuka")
-    c = lattice_constants(w, 3.0, 1.0, 3)
     rows = np.flatnonzero(np.linalg.norm(x, axis=1) < R + 4)
-    kappa, grad, band = surface_tension.curvature(geom, p.fraction, w, c, rows)
-    gm = np.linalg.norm(grad, axis=1)
-    mean = np.sum((kappa * gm)[rows]) / np.sum(gm[rows])
+    mean = _weighted_curvature(x, phase, rows)
     assert mean * R == pytest.approx(2.0, abs=0.1), mean * R          # 2.017 measured

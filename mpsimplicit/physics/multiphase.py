@@ -45,7 +45,6 @@ from ..parameters import ConfigError
 from ..particles import FLUID
 from . import _jit
 
-MULTIPHASE = ("none", "particle_fraction")
 #: the largest density ratio of the validation (the bubbles); larger ones run and warn
 DENSITY_RATIO_TESTED = 10.0
 
@@ -123,7 +122,7 @@ class TwoFluids:
         if not np.isin(state.phase[fluid], (0, 1)).all():
             raise ConfigError("particle phases must be 0 (the first fluid) or 1 (the second)")
 
-    def time_step_limit(self, l0: float, dim: int) -> float:
+    def time_step_limit(self, l0: float) -> float:
         """``capillary_cfl`` times Brackbill et al. (1992)'s capillary limit ``sqrt(rho_mean
         l0^3 / (2 pi sigma))`` (inf without surface tension)."""
         if self.sigma <= 0:
