@@ -36,7 +36,9 @@ class Boundary:
     means the run blew up; pressure_reference : (d,) point of a domain that fluid fills
     (no free surface, e.g. two fluids in a closed box), or None. With it no free surface
     is detected, the PPE's particle nearest the point holds ``p = 0`` (the level the
-    pressure is measured from) and negative pressures are kept.
+    pressure is measured from) and negative pressures are kept. inflows :
+    ``boundaries.Inflow`` buffers (recycling inflow; their particles must be in the
+    state, from ``Inflow.lattice``).
     """
 
     planes: list
@@ -46,6 +48,7 @@ class Boundary:
     period_lo: np.ndarray | None = None
     outflows: list = field(default_factory=list)
     pressure_reference: np.ndarray | None = None
+    inflows: list = field(default_factory=list)
 
 
 class Model:
@@ -186,18 +189,102 @@ class Model:
                                       spacing=l0)
         self.workspace = Workspace()     # the PPE's arrays, reused step to step
         self.removed = 0
+        #: recycling inflow (``boundaries/inflow.py``): the ids of the particles the
+        #: outflows removed, oldest first (the storage), the next id to mint, and how
+        #: many particles the inlets took in
+        self.inflows = list(boundary.inflows)
+        if self.inflows and self.rheology != "newtonian":
+            raise ConfigError("an inflow with a non-Newtonian rheology is not built (the "
+                              "buffer's apparent viscosity is not defined): use rheology = "
+                              "'newtonian', or periodic ends")
+        self.storage = np.zeros(0, dtype=np.int64)
+        self.next_id = int(state.id.max(initial=-1)) + 1
+        self.injected = 0
+        self._buffer_ids = None
         self.timers: dict[str, float] = {}
         self._fluid_rows = None
 
     # -- bookkeeping ---------------------------------------------------------------------
     @property
     def fluid_rows(self) -> np.ndarray:
-        """Indices of fluid particles (cached until the particle set changes), unsigned as
-        the compiled kernels take them (``neighbors/cell_list.py``)."""
+        """Indices of the fluid particles the momentum equation moves (cached until the
+        particle set changes), unsigned as the compiled kernels take them
+        (``neighbors/cell_list.py``). An inflow's buffer particles are fluid and not in
+        it: the inflow moves them."""
         if self._fluid_rows is None or self._fluid_rows_n != self.state.n:
-            self._fluid_rows = np.flatnonzero(self.state.kind == FLUID).astype(np.uint32)
+            free = self.state.kind == FLUID
+            if self.inflows:
+                free &= ~self.buffer_mask()
+            self._fluid_rows = np.flatnonzero(free).astype(np.uint32)
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
+
+    # -- recycling inflow (boundaries/inflow.py) -------------------------------------------
+    def buffer_mask(self) -> np.ndarray:
+        """Boolean (N,): the inflows' buffer particles (fluid upstream of a section)."""
+        m = np.zeros(self.state.n, dtype=bool)
+        for f in self.inflows:
+            m |= f.upstream(self.state)
+        return m
+
+    def buffer_pressure(self, mask) -> np.ndarray:
+        """The buffer's Dirichlet pressure of the particles of ``mask`` (N,), 0 elsewhere."""
+        p = np.zeros(self.state.n)
+        for f in self.inflows:
+            sel = mask & f.upstream(self.state)
+            p[sel] = f.pressure(self.state.x[sel, -1])
+        return p
+
+    def begin_inflow_step(self):
+        """Remember which particles are in a buffer as the step starts."""
+        self._buffer_ids = self.state.id[self.buffer_mask()]
+        self._fluid_rows = None
+
+    def drive_buffers(self, dt: float):
+        """Move the buffer particles by their inflow profiles over ``dt``."""
+        for f in self.inflows:
+            f.drive(self.state, np.flatnonzero(f.upstream(self.state)), dt)
+        self._fluid_rows = None            # particles that passed a section are free now
+
+    def mirror_at_inlets(self, rows) -> int:
+        """Free particles of ``rows`` that crossed back upstream of an inlet, mirrored."""
+        rows = np.asarray(rows, dtype=np.int64)
+        return sum(f.mirror(self.state, rows) for f in self.inflows)
+
+    def inject(self) -> int:
+        """Refill the buffers behind the particles that passed their sections this step:
+        the new particles take ids from storage, oldest first, then new ones. Returns how
+        many were injected."""
+        if self._buffer_ids is None or self._buffer_ids.size == 0:
+            return 0
+        s = self.state
+        was = np.zeros(max(int(s.id.max()), int(self._buffer_ids.max())) + 1, dtype=bool)
+        was[self._buffer_ids] = True
+        parts = []
+        for f in self.inflows:
+            crossed = np.flatnonzero(was[s.id] & (s.kind == FLUID)
+                                     & (s.x[:, 0] >= f.position)
+                                     & (s.x[:, 0] < f.position + f.length))
+            if crossed.size == 0:
+                continue
+            k = crossed.size
+            take = min(k, self.storage.size)
+            ids = np.concatenate([self.storage[:take],
+                                  self.next_id + np.arange(k - take, dtype=np.int64)])
+            self.storage = self.storage[take:]
+            self.next_id += k - take
+            parts.append(f.refill(s, crossed, ids))
+        self._buffer_ids = None
+        if not parts:
+            return 0
+        k = sum(q.n for q in parts)
+        for q in parts:
+            self.state = self.state.extend(q)
+        self._append_fields(k)
+        self.neighbors.invalidate()
+        self._fluid_rows = None
+        self.injected += k
+        return k
 
     #: with ``reorder``, the particles are permuted into cell order only once cell order
     #: breaks the stored order's runs at more than this fraction of places (about half as
@@ -240,6 +327,8 @@ class Model:
             leaving |= o.leaving(self.state)
         k = int(leaving.sum())
         if k:
+            if self.inflows:                 # to storage, for the inlets
+                self.storage = np.concatenate([self.storage, self.state.id[leaving]])
             keep = np.flatnonzero(~leaving)
             self.state = self.state.take(keep)
             self._take_fields(keep)
@@ -266,6 +355,12 @@ class Model:
                                   ("porosity", porosity), *two.items())
                 if v is not None}
 
+    def _append_fields(self, k: int):
+        """Extend the model's per-particle fields by ``k`` appended particles."""
+        if self.nu_t is not None:
+            self.nu_t = np.concatenate([self.nu_t, np.zeros(k)])
+        self.props = None                      # recomputed at the start of every step
+
     def _take_fields(self, index):
         """Keep the model's per-particle fields in step with ``state.take(index)``."""
         if self.nu_t is not None:
@@ -280,8 +375,10 @@ class Model:
     def checkpoint_state(self) -> dict:
         """Everything beyond the particle arrays that the next steps depend on."""
         nl = self.neighbors
+        inflow = ({"inflow_storage": self.storage, "inflow_next_id": self.next_id,
+                   "injected": self.injected} if self.inflows else {})
         return {"removed": self.removed,
-                "neighbor_x_ref": nl.x_ref if nl.valid else None,
+                "neighbor_x_ref": nl.x_ref if nl.valid else None, **inflow,
                 **self.solver.state()}
 
     def restore(self, state: ParticleState, saved: dict):
@@ -294,6 +391,11 @@ class Model:
         if self.nu_app is not None:            # so is this; the cap until then
             self.nu_app = np.full(state.n, self.hb["viscosity_max"] / self.rho)
         self.removed = int(saved.get("removed", 0))
+        if self.inflows:
+            self.storage = np.asarray(saved.get("inflow_storage", np.zeros(0)),
+                                      dtype=np.int64).reshape(-1)
+            self.next_id = int(saved.get("inflow_next_id", int(state.id.max()) + 1))
+            self.injected = int(saved.get("injected", 0))
         x_ref = saved.get("neighbor_x_ref")
         if x_ref is not None and x_ref.shape == state.x.shape:
             self.neighbors.build(np.ascontiguousarray(x_ref))   # the list the run had
@@ -308,6 +410,8 @@ class Model:
         viscosity any particle can take; an implicit viscous term has none."""
         c = self.config
         umax = timestep.max_speed(self.state.u, self.fluid_rows)
+        for f in self.inflows:
+            umax = max(umax, f.max_speed)
         nu = self.nu if self.nu_app is None else self.hb["viscosity_max"] / self.rho
         if self.phases is not None:
             # mu / rho of a mixture lies between the two fluids' nu (monotone in C)

@@ -8,11 +8,11 @@ docstring line says what it is and how long it runs.
 from __future__ import annotations
 
 from ..parameters import SOLVER, ConfigError, validate
-from . import (dam_break, flume, hydrostatic, incline, poiseuille, porous_channel,
-               rising_bubble)
+from . import (dam_break, flume, hydrostatic, incline, open_channel, poiseuille,
+               porous_channel, rising_bubble)
 
 CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume, incline,
-                              porous_channel, rising_bubble)}
+                              porous_channel, rising_bubble, open_channel)}
 
 
 def get_case(name: str):

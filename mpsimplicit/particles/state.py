@@ -96,6 +96,18 @@ class ParticleState:
                              np.take(self.p, index), np.take(self.kind, index),
                              np.take(self.id, index), src, np.take(self.phase, index))
 
+    def extend(self, other: "ParticleState") -> "ParticleState":
+        """This state with ``other``'s particles appended, every id kept (an inflow's
+        new particles bring their own)."""
+        src = np.where(other.dummy_source >= 0, other.dummy_source + self.n, -1)
+        return ParticleState(np.concatenate([self.x, other.x]),
+                             np.concatenate([self.u, other.u]),
+                             np.concatenate([self.p, other.p]),
+                             np.concatenate([self.kind, other.kind]),
+                             np.concatenate([self.id, other.id]),
+                             np.concatenate([self.dummy_source, src]),
+                             np.concatenate([self.phase, other.phase]))
+
     @staticmethod
     def concatenate(parts: list["ParticleState"]) -> "ParticleState":
         """Join states; ids are renumbered 0..N-1 and ``dummy_source`` offsets shifted."""

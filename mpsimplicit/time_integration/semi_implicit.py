@@ -49,6 +49,8 @@ def step(model, dt: float) -> StepInfo:
     """Advance ``model.state`` by ``dt``."""
     with phase(model, "neighbors"):
         model.update_neighbors(reorder=True)
+    if model.inflows:
+        model.begin_inflow_step()
     s = model.state
     fluid = model.fluid_rows
     with phase(model, "explicit"):
@@ -83,6 +85,8 @@ def step(model, dt: float) -> StepInfo:
             system, b = pressure_system(model, n_star, n_old, surface, dt, div_u)
             if porous is not None:
                 b = b / porous[2][system.rows]      # the PPE for the density rho / c
+            if system.dirichlet_rhs is not None:
+                b = b + system.dirichlet_rhs        # an inflow buffer's known pressures
             if model.reference is not None:
                 # a filled domain: the Neumann problem is solvable only for a source of
                 # zero sum (the constant is its null vector); the held particle then
@@ -107,7 +111,7 @@ def step(model, dt: float) -> StepInfo:
         with phase(model, "shifting"):
             shift(model, fluid)
     with phase(model, "boundaries"):
-        removed = boundaries(model)
+        removed = boundaries(model, fluid)
     return StepInfo(dt, result, n_unknowns, int(surface.sum()), removed)
 
 
@@ -209,6 +213,8 @@ def predict(model, acc, dt, fluid, porous=None):
     zones with the explicit viscous term, ``u* = (u + dt a) / (1 + dt D)`` (the implicit
     drag; an implicit viscous step has it in its solve already)."""
     s = model.state
+    if model.inflows:
+        model.drive_buffers(dt)      # the buffers move by their inflow profiles
     if porous is None or model.viscous_implicit:
         _jit.predict(fluid, s.u, s.x, acc, dt)
     else:
@@ -257,8 +263,11 @@ def free_surface(model, n_star, count=None):
         return surface
     if count is None:
         count = ops.neighbor_count(model.geometry(), model.c_density.re)
-    return detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
-                               model.c_density.count, model.beta, model.beta_count)
+    surface = detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
+                                  model.c_density.count, model.beta, model.beta_count)
+    if model.inflows:
+        surface |= model.buffer_mask()   # Dirichlet rows: the buffer's own pressure
+    return surface
 
 
 def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
@@ -268,11 +277,12 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
     shift = model.rho * model.compressibility / dt**2
     truncate = model.c_amg is not None and model.amg_matrix == "truncated"
     ratio = None if model.props is None else model.props.rho / model.rho
+    known = model.buffer_pressure(surface) if model.inflows else None
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace,
                       amg_floor=model.amg_floor if truncate else None,
-                      density_ratio=ratio)
+                      density_ratio=ratio, dirichlet_values=known)
     # the compact-radius matrix of the AMG hierarchy, made only when the solver asks
     if truncate:
         system.hierarchy_matrix = Truncation(model.amg_floor, system.kept_nnz)
@@ -310,6 +320,9 @@ def solve_pressure(model, system, b):
     s.p[:] = 0.0
     # negative pressures are clipped at a free surface's level, kept in a filled domain
     s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
+    if model.inflows:
+        buffer = model.buffer_mask()
+        s.p[buffer] = model.buffer_pressure(buffer)[buffer]
     copy_dummy_pressure(s)
     return result
 
@@ -328,6 +341,9 @@ def state_equation_pressure(model, n_star, surface):
     p = tait(n_star, model.c_density.n0, model.rho, model.sound_speed, model.eos_gamma)
     p[surface | (s.kind == DUMMY)] = 0.0
     s.p[:] = np.maximum(p, 0.0)
+    if model.inflows:
+        buffer = model.buffer_mask()
+        s.p[buffer] = model.buffer_pressure(buffer)[buffer]
     copy_dummy_pressure(s)
     return SolveResult(0, 0.0, True, 0.0, 0.0)
 
@@ -364,8 +380,15 @@ def shift(model, fluid):
     model.walls.bounce(model.state, fluid, model.restitution)
 
 
-def boundaries(model) -> int:
-    """Periodic wrap and outflow removal; returns the number of particles removed."""
+def boundaries(model, fluid=None) -> int:
+    """Periodic wrap, outflow removal and, with inflows, the free particles of ``fluid``
+    that crossed back upstream of an inlet mirrored and the buffers refilled (from the
+    removed particles, the storage); returns the number of particles removed."""
     s = model.state
     wrap(s.x, model.period, model.period_lo)
-    return model.remove_outflow()
+    if model.inflows and fluid is not None:
+        model.mirror_at_inlets(fluid)
+    removed = model.remove_outflow()
+    if model.inflows:
+        model.inject()
+    return removed

@@ -111,3 +111,19 @@ def scale_pairs_by_density(rows, indptr, indices, ratio, kval):
             k = kval[q]
             if k >= 0.0:
                 kval[q] = k * (0.5 * (mi + 1.0 / ratio[indices[q]]))
+
+
+@njit(cache=True, parallel=True)
+def dirichlet_rhs(rows, indptr, indices, kval, coef, known, out):
+    """``out[r] = coef sum_j K_ij known_j`` over the pairs of row ``rows[r]`` within
+    ``re``: the right-hand side's share of Dirichlet particles with a known pressure
+    (``A_UU p_U = b_U - A_UD p_D``, ``A_UD = -coef K``); ``known`` is zero at every
+    particle but those. ``kval`` as in :func:`fill_rows`."""
+    for r in prange(rows.size):
+        i = rows[r]
+        acc = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            k = kval[q]
+            if k >= 0.0:
+                acc += k * known[indices[q]]
+        out[r] = coef * acc

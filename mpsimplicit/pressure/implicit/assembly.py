@@ -34,11 +34,15 @@ class PPESystem:
     #: (M,) entries of each row that the truncation at ``amg_floor`` keeps (the
     #: assembly's count, for :class:`~.solver.Truncation`); None without a floor
     kept_nnz: np.ndarray | None = None
+    #: (M,) the right-hand side's share of Dirichlet particles with a known, non-zero
+    #: pressure (``assemble(dirichlet_values=...)``), to add to ``b``; None without
+    dirichlet_rhs: np.ndarray | None = None
 
 
 def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_lap: int = 0,
              coef: float | None = None, workspace: Workspace | None = None,
-             amg_floor: float | None = None, density_ratio=None) -> PPESystem:
+             amg_floor: float | None = None, density_ratio=None,
+             dirichlet_values=None) -> PPESystem:
     """Build the PPE matrix for the non-surface fluid and wall particles.
 
     Parameters
@@ -54,7 +58,10 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     AMG hierarchy's truncation at this floor are counted too (``PPESystem.kept_nnz``).
     density_ratio : (N,) ``rho_i / rho_0`` of two fluids (``physics/multiphase.py``): the
     matrix is then ``-div((rho_0 / rho) grad)``, each pair's entry times the pair's mean
-    of ``rho_0 / rho`` (symmetric still); None: one density.
+    of ``rho_0 / rho`` (symmetric still); None: one density. dirichlet_values : (N,)
+    known pressures of Dirichlet (``surface``) particles, zero elsewhere (an inflow
+    buffer's): their share of the right-hand side is returned as
+    ``PPESystem.dirichlet_rhs``; None: every Dirichlet particle holds ``p = 0``.
     """
     ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
@@ -96,8 +103,15 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     diagonal = np.empty(m)
     _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, float(coef),
                    float(shift), start, a_indices, a_data, diagonal)
+    rhs = None
+    if dirichlet_values is not None:
+        known = np.where(surface & in_ppe, np.asarray(dirichlet_values, dtype=np.float64),
+                         0.0)
+        rhs = np.empty(m)
+        _jit.dirichlet_rhs(rows32, neighbors.indptr, neighbors.indices, kval, float(coef),
+                           known, rhs)
     a_indptr = start.astype(index)
     A = sp.csr_matrix((a_data, a_indices, a_indptr), shape=(m, m), copy=False)
     A.has_sorted_indices = True
     return PPESystem(A, rows, unknown, diagonal=diagonal,
-                     kept_nnz=None if amg_floor is None else kept_nnz)
+                     kept_nnz=None if amg_floor is None else kept_nnz, dirichlet_rhs=rhs)

@@ -1,0 +1,146 @@
+"""Recycling inflow (boundaries/inflow.py) and the open_channel case."""
+import numpy as np
+import pytest
+
+from mpsimplicit import Simulation, cases, read
+from mpsimplicit.boundaries import Inflow
+from mpsimplicit.cases import open_channel
+from mpsimplicit.parameters import ConfigError
+from mpsimplicit.particles import FLUID, fluid_block
+from mpsimplicit.pressure.implicit import assemble
+from mpsimplicit.weights import get_weight, lattice_constants
+
+from conftest import neighbors_for
+
+COARSE = {"l0": 0.004, "length": 0.2}       # 5 particles deep: seconds
+
+
+def make_inflow(profile="uniform", **kw):
+    args = dict(position=0.0, bed=0.0, depth=0.02, velocity=0.1, l0=0.001, layers=5,
+                rho=1000.0, gravity_normal=9.81, profile=profile)
+    args.update(kw)
+    return Inflow(**args)
+
+
+def test_dirichlet_values_enter_the_right_hand_side_as_the_full_matrix_says(rng):
+    """``A_UU p_U = b_U - A_UD p_D``: the assembly's share of known Dirichlet pressures is
+    ``-A_UD p_D``, with ``A_UD`` read off the matrix assembled with every particle an
+    unknown."""
+    l0 = 1.0
+    st = fluid_block([12 * l0, 12 * l0], l0)
+    x = st.x + rng.uniform(-0.1, 0.1, st.x.shape)
+    w = get_weight("koshizuka")
+    c = lattice_constants(w, 3.1 * l0, l0, 2)
+    nl = neighbors_for(x, c.re)
+    known = np.zeros(st.n)
+    dirichlet = x[:, 0] < 3.0                      # a strip of known pressures
+    known[dirichlet] = rng.uniform(1.0, 2.0, dirichlet.sum())
+    full = assemble(x, nl, st.kind, np.zeros(st.n, dtype=bool), w, c).A.toarray()
+    part = assemble(x, nl, st.kind, dirichlet, w, c, dirichlet_values=known)
+    U, D = np.flatnonzero(~dirichlet), np.flatnonzero(dirichlet)
+    assert np.array_equal(part.rows, U)
+    expected = -full[np.ix_(U, D)] @ known[D]
+    assert np.abs(expected).max() > 1.0            # the strip's neighbours do feel it
+    np.testing.assert_allclose(part.dirichlet_rhs, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(part.A.toarray(), full[np.ix_(U, U)], rtol=1e-12)
+    # and the solution is the full system's with the strip's rows replaced by identity
+    b = rng.uniform(-1.0, 1.0, U.size)
+    p_u = np.linalg.solve(part.A.toarray(), b + part.dirichlet_rhs)
+    a_full = full.copy()
+    a_full[D] = 0.0
+    a_full[D, D] = 1.0
+    rhs = np.zeros(st.n)
+    rhs[U], rhs[D] = b, known[D]
+    np.testing.assert_allclose(p_u, np.linalg.solve(a_full, rhs)[U], rtol=1e-10)
+
+
+@pytest.mark.parametrize("profile", ["uniform", "parabolic", "power_law"])
+def test_inflow_profiles_carry_the_mean_velocity(profile):
+    """Each profile's mean over the depth is the inflow velocity (the rows' midpoint sum
+    to O(l0^2); the 1/7 law's singular slope at the bed costs it more)."""
+    f = make_inflow(profile)
+    eta = np.linspace(0.0, 1.0, 200001)
+    mean = np.trapezoid(f.profile_velocity(eta * f.depth), eta)
+    assert mean == pytest.approx(f.velocity, rel=1e-6)
+    rows = f.profile_velocity(f.rows_y).mean()
+    assert rows == pytest.approx(f.velocity, rel=2e-3 if profile == "power_law" else 1e-3)
+    assert f.discharge() == pytest.approx(rows * f.depth, rel=1e-12)
+
+
+def test_buffer_lattice_pressure_and_driving():
+    f = make_inflow("parabolic")
+    st = f.lattice(2)
+    assert st.n == 5 * 20 and np.all(st.x[:, 0] < 0) and np.all(st.kind == FLUID)
+    assert st.p.max() == pytest.approx(1000 * 9.81 * 0.019)        # top row holds p = 0
+    assert st.p[np.argmax(st.x[:, 1])] == 0.0
+    x0 = st.x.copy()
+    f.drive(st, np.arange(st.n), 0.01)
+    np.testing.assert_allclose(st.x[:, 0] - x0[:, 0], 0.01 * f.profile_velocity(x0[:, 1]))
+    assert np.array_equal(st.x[:, 1], x0[:, 1]) and np.all(st.u[:, 1] == 0.0)
+    # a free particle that crossed back upstream is mirrored, moving downstream
+    st.x[0, 0], st.u[0, 0] = -0.0004, -0.05
+    st.x[1, 0] = 0.003                            # downstream: left as it is
+    assert f.mirror(st, np.array([0, 1])) == 1
+    assert st.x[0, 0] == pytest.approx(0.0004) and st.u[0, 0] == 0.05
+    assert st.x[1, 0] == 0.003
+
+
+def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
+    """Every particle the outfall removes goes to storage and comes back in through the
+    inlet, oldest first: the fluid count is the start's plus injected less removed, ids
+    stay unique, and the inlet mints a new id only when storage is empty (here the
+    outfall runs ahead of the inlet from the start, so never)."""
+    model, cfg = cases.build("open_channel", t_end=1.0, **COARSE)
+    n0 = int((model.state.kind == FLUID).sum())
+    ids0 = int(model.state.id.max())
+    sim = Simulation(model, 1.0, 0.25, config=cfg).run()
+    m = sim.model
+    n = int((m.state.kind == FLUID).sum())
+    assert m.injected > 50 and m.removed > 50
+    assert n == n0 + m.injected - m.removed
+    assert np.unique(m.state.id).size == m.state.n
+    minted = m.next_id - (ids0 + 1)
+    assert 0 <= minted < m.injected                # the rest came from storage
+    assert m.state.id.max() <= ids0 + minted
+    assert m.storage.size == m.removed - (m.injected - minted)
+    buffer = m.buffer_mask()
+    assert buffer.sum() == model.inflows[0].lattice(2).n   # every row still full
+
+
+def test_open_channel_restart_is_bitwise_identical(tmp_path):
+    from conftest import run_and_restart
+
+    fa, fb = run_and_restart(tmp_path, "open_channel", 0.4, 0.1, **COARSE)
+    for k in ("x", "u", "p", "id"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+
+
+def test_open_channel_keeps_nusselts_film(tmp_path):
+    """A film that enters as Nusselt's (``parabolic``) stays his: at mid-channel the
+    profile is within 5%, the depth and the discharge within 3% (h/l0 = 10; the plug's
+    development into the film is the validation suite's case, validation/open_channel.py).
+    """
+    from mpsimplicit import run
+
+    r = run("open_channel", out=tmp_path, t_end=1.5, output_interval=0.1, l0=0.002,
+            inflow_profile="parabolic")
+    m = open_channel.compare(r, t_from=0.75)
+    mid = m["sections"][1]
+    assert mid["fraction"] == 0.5
+    assert mid["rrmse_u"] < 0.05
+    assert abs(mid["depth_over_nusselt"] - 1.0) < 0.03
+    assert abs(mid["discharge_over_inflow"] - 1.0) < 0.03
+
+
+def test_open_channel_configuration_errors():
+    with pytest.raises(ConfigError, match="too short for the inlet buffer"):
+        cases.build("open_channel", l0=0.004, length=0.05)
+    with pytest.raises(ConfigError, match="Nusselt"):
+        cases.build("open_channel", l0=0.004, slope=0.0)
+    with pytest.raises(ConfigError, match="non-Newtonian"):
+        cases.build("open_channel", rheology="herschel_bulkley", viscosity_max=1.0,
+                    **COARSE)
+    with pytest.raises(ConfigError, match="inflow_profile"):
+        cases.build("open_channel", inflow_profile="linear", **COARSE)
+    with pytest.raises(ValueError, match="velocity > 0"):
+        make_inflow(velocity=0.0)
