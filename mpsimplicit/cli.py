@@ -140,6 +140,9 @@ def _run(args):
                "steps": sim.steps, "simulated_time_s": sim.time, "wall_time_s": wall,
                "mean_cg_iterations": sum(its) / max(len(its), 1),
                "unconverged_solves": sim.unconverged, "particles_removed": model.removed}
+    if model.inflows:
+        summary["particles_injected"] = model.injected
+        summary["particles_in_storage"] = int(model.storage.size)
     try:
         from .io import read
 

@@ -200,7 +200,7 @@ class Model:
         self.storage = np.zeros(0, dtype=np.int64)
         self.next_id = int(state.id.max(initial=-1)) + 1
         self.injected = 0
-        self._buffer_ids = None
+        self._crossed = None
         self.timers: dict[str, float] = {}
         self._fluid_rows = None
 
@@ -235,15 +235,18 @@ class Model:
             p[sel] = f.pressure(self.state.x[sel, -1])
         return p
 
-    def begin_inflow_step(self):
-        """Remember which particles are in a buffer as the step starts."""
-        self._buffer_ids = self.state.id[self.buffer_mask()]
-        self._fluid_rows = None
-
     def drive_buffers(self, dt: float):
-        """Move the buffer particles by their inflow profiles over ``dt``."""
-        for f in self.inflows:
-            f.drive(self.state, np.flatnonzero(f.upstream(self.state)), dt)
+        """Move the buffer particles by their inflow profiles over ``dt``, and remember
+        (by id) where those that passed their section got to: :meth:`inject` puts their
+        successors ``Inflow.length`` behind those places, on their rows."""
+        crossed = []
+        for k, f in enumerate(self.inflows):
+            rows = np.flatnonzero(f.upstream(self.state))
+            f.drive(self.state, rows, dt)
+            out = rows[self.state.x[rows, 0] >= f.position]
+            crossed.append((k, self.state.id[out], self.state.x[out].copy(),
+                            self.state.u[out].copy()))
+        self._crossed = crossed
         self._fluid_rows = None            # particles that passed a section are free now
 
     def mirror_at_inlets(self, rows) -> int:
@@ -252,29 +255,21 @@ class Model:
         return sum(f.mirror(self.state, rows) for f in self.inflows)
 
     def inject(self) -> int:
-        """Refill the buffers behind the particles that passed their sections this step:
-        the new particles take ids from storage, oldest first, then new ones. Returns how
-        many were injected."""
-        if self._buffer_ids is None or self._buffer_ids.size == 0:
-            return 0
-        s = self.state
-        was = np.zeros(max(int(s.id.max()), int(self._buffer_ids.max())) + 1, dtype=bool)
-        was[self._buffer_ids] = True
+        """Refill the buffers behind the particles that passed their sections this step
+        (:meth:`drive_buffers`): the new particles take ids from storage, oldest first,
+        then new ones. Returns how many were injected."""
+        crossed, self._crossed = self._crossed or [], None
         parts = []
-        for f in self.inflows:
-            crossed = np.flatnonzero(was[s.id] & (s.kind == FLUID)
-                                     & (s.x[:, 0] >= f.position)
-                                     & (s.x[:, 0] < f.position + f.length))
-            if crossed.size == 0:
+        for k, _, x, u in crossed:
+            n = x.shape[0]
+            if n == 0:
                 continue
-            k = crossed.size
-            take = min(k, self.storage.size)
+            take = min(n, self.storage.size)
             ids = np.concatenate([self.storage[:take],
-                                  self.next_id + np.arange(k - take, dtype=np.int64)])
+                                  self.next_id + np.arange(n - take, dtype=np.int64)])
             self.storage = self.storage[take:]
-            self.next_id += k - take
-            parts.append(f.refill(s, crossed, ids))
-        self._buffer_ids = None
+            self.next_id += n - take
+            parts.append(self.inflows[k].refill(x, u, ids))
         if not parts:
             return 0
         k = sum(q.n for q in parts)

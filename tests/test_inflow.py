@@ -104,7 +104,14 @@ def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
     assert m.state.id.max() <= ids0 + minted
     assert m.storage.size == m.removed - (m.injected - minted)
     buffer = m.buffer_mask()
-    assert buffer.sum() == model.inflows[0].lattice(2).n   # every row still full
+    f = m.inflows[0]
+    assert buffer.sum() == f.lattice(2).n              # every row still full
+    # on its rows, l0 apart along each: the refills do not drift
+    y = m.state.x[buffer, 1]
+    assert np.abs(y[:, None] - f.rows_y[None, :]).min(axis=1).max() < 1e-12
+    for row in f.rows_y:
+        xs = np.sort(m.state.x[buffer][np.abs(y - row) < 1e-9, 0])
+        np.testing.assert_allclose(np.diff(xs), f.l0, rtol=1e-9)
 
 
 def test_open_channel_restart_is_bitwise_identical(tmp_path):
@@ -132,6 +139,24 @@ def test_open_channel_keeps_nusselts_film(tmp_path):
     assert abs(mid["discharge_over_inflow"] - 1.0) < 0.03
 
 
+def test_ghost_velocity_coefficient_drives_the_bed_layer():
+    """The seed's roughness model: the bed's particles move at e U, and the fluid next to
+    the bed is dragged faster than over a bed at rest (the same steps otherwise)."""
+    bottom = []
+    for e in (0.0, 5.0):
+        model, _ = cases.build("open_channel", wall_velocity="zero",
+                               ghost_velocity_coefficient=e, **COARSE)
+        walls = model.state.kind != FLUID
+        assert np.all(model.state.u[walls, 0] == e * model.inflows[0].velocity)
+        for _ in range(30):
+            model.step(model.time_step())
+        s = model.state
+        row = model.fluid_rows[(s.x[model.fluid_rows, 1] < 0.004)
+                               & (s.x[model.fluid_rows, 0] > 0.05)]
+        bottom.append(s.u[row, 0].mean())
+    assert bottom[1] > 1.2 * bottom[0]
+
+
 def test_open_channel_configuration_errors():
     with pytest.raises(ConfigError, match="too short for the inlet buffer"):
         cases.build("open_channel", l0=0.004, length=0.05)
@@ -142,5 +167,7 @@ def test_open_channel_configuration_errors():
                     **COARSE)
     with pytest.raises(ConfigError, match="inflow_profile"):
         cases.build("open_channel", inflow_profile="linear", **COARSE)
+    with pytest.raises(ConfigError, match="wall_velocity = 'zero'"):
+        cases.build("open_channel", ghost_velocity_coefficient=5.0, **COARSE)
     with pytest.raises(ValueError, match="velocity > 0"):
         make_inflow(velocity=0.0)

@@ -4,9 +4,9 @@ reference, writes plots and returns checks (metric, value, threshold, pass/fail)
 Run ``python -m validation [--quick] [NAMES...] --out DIR`` from the repository root; the
 full suite's table and plots are in ``docs/validation.md``.
 """
-from . import (couette, dam_break, flume, hydrostatic, incline, laplace, porous,
-               poiseuille, rising_bubble, two_layer, viscoplastic)
+from . import (couette, dam_break, flume, hydrostatic, incline, laplace, open_channel,
+               porous, poiseuille, rising_bubble, two_layer, viscoplastic)
 
 CASES = {m.NAME: m for m in (poiseuille, couette, viscoplastic, incline, porous,
                              hydrostatic, dam_break, flume, two_layer, laplace,
-                             rising_bubble)}
+                             rising_bubble, open_channel)}

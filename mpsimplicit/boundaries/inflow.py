@@ -151,11 +151,11 @@ class Inflow:
             state.u[back, 0] = np.abs(state.u[back, 0])
         return int(back.size)
 
-    def refill(self, state, crossed, ids) -> ParticleState:
-        """The particles that take the places of the buffer particles ``crossed`` (which
-        passed the section this step): at the back of their rows, with their velocity,
-        ids ``ids``."""
-        x = state.x[crossed].copy()
+    def refill(self, x, u, ids) -> ParticleState:
+        """The particles that take the places of buffer particles that passed the section
+        this step: ``x``, ``u`` where the profile drove those (before the step's pressure
+        correction, so on their rows), moved back ``length``; ids ``ids``."""
+        x = np.array(x, dtype=float)
         x[:, 0] -= self.length
-        u = state.u[crossed].copy()
-        return ParticleState(x, u, self.pressure(x[:, -1]), np.full(x.shape[0], FLUID), ids)
+        return ParticleState(x, np.array(u, dtype=float), self.pressure(x[:, -1]),
+                             np.full(x.shape[0], FLUID), ids)

@@ -7,16 +7,23 @@ an inflow buffer (``boundaries/inflow.py``: the recycling boundary of Shakibaein
 the profile ``inflow_profile``, and leaves over the free end of the bed at ``x =
 length``; the particles that leave are stored and fed back in at the inlet.
 
-The defaults are a laminar film (``nu = 1e-3 m^2/s``, slope 0.1, 0.02 m deep at
-``l0 = 0.001 m``) entering as a plug of Nusselt's discharge: downstream it becomes
-Nusselt's steady film (:func:`nusselt_film`), the half-parabola ``u = (g sin(theta) /
-nu) (h y - y^2 / 2)`` of depth ``h = (3 nu q / (g sin(theta)))^(1/3)``. ``compare()``
-returns the profile, depth and discharge at the gauge sections against it.
+The defaults are a laminar film (``nu = 1e-3 m^2/s``, slope 0.1, 0.02 m deep at ``l0 =
+0.001 m``) that enters with the blunt 1/7-law profile (``power_law``) and the discharge of
+Nusselt's film of that depth: downstream it must become Nusselt's steady film
+(:func:`nusselt_film`), the half-parabola ``u = (g sin(theta) / nu) (h y - y^2 / 2)`` of
+depth ``h = (3 nu q / (g sin(theta)))^(1/3)``. ``compare()`` returns the profile, depth
+and discharge at the gauge sections against it. The film is subcritical (Froude number
+0.3): its depth is set from downstream, so an inflow depth other than Nusselt's does not
+relax to his within the channel.
 
 The seed's Ch. 4 channel (3.6 m, 0.242 m deep at 0.206 m/s, water) is
 ``--set length=3.6 --set inflow_depth=0.242 --set inflow_velocity=0.206 --set nu=1e-6
 --set slope=0 --set l0=0.01``; the seed ran it for 500 s. Its downstream end is a free
 outfall here, which draws the depth down (the seed does not say what held its tailwater).
+The seed's roughness model, ghost particles below the bed moving at ``e`` times the mean
+velocity, is ``--set wall_velocity=zero --set ghost_velocity_coefficient=e``; the seed
+fitted ``e`` per bed and spacing (its values: docs/method.md), and no value is validated
+here.
 """
 from __future__ import annotations
 
@@ -35,12 +42,17 @@ PARAMETERS = [
       0.0, low_open=True),
     P("inflow_depth", "float", 0.02, "m", "water depth at the inlet", 0.0, low_open=True),
     P("inflow_velocity", "float", 0.0, "m/s",
-      "mean inflow velocity (0: the discharge of Nusselt's film of inflow_depth, "
+      "mean inflow velocity (0: the discharge of Nusselt's film inflow_depth deep, "
       "g sin(theta) h^2 / (3 nu))", 0.0),
-    P("inflow_profile", "str", "uniform", "-",
-      "inflow velocity profile: uniform (a plug), parabolic (a laminar film) or "
-      "power_law (1/7, turbulent)", choices=PROFILES),
+    P("inflow_profile", "str", "power_law", "-",
+      "inflow velocity profile: uniform (a plug, which meets a no-slip bed at its full "
+      "speed), parabolic (a laminar film) or power_law (1/7, turbulent)",
+      choices=PROFILES),
     P("slope", "float", 0.1, "-", "bed slope S0 (tan of the bed angle)", 0.0, 1.0),
+    P("ghost_velocity_coefficient", "float", 0.0, "-",
+      "the seed's bed roughness (Ch. 4, Eq. 4.1): the bed's wall and dummy particles "
+      "carry e times the mean inflow velocity along x (needs wall_velocity = 'zero'); e "
+      "is calibrated per bed and spacing, none here (0: a smooth bed)", 0.0),
     P("gauges", "vector", [0.25, 0.5, 0.75], "-",
       "sections compared by compare(), as fractions of the length"),
 ]
@@ -105,6 +117,13 @@ def build(config: dict) -> Model:
     walls, planes = plates([L + inflow.length], h + (nl + 2) * l0, l0, nl)
     bed = walls.take(np.flatnonzero(walls.x[:, 1] < 0))
     bed.x[:, 0] -= inflow.length
+    e = config["ghost_velocity_coefficient"]
+    if e > 0:
+        if config["wall_velocity"] != "zero":
+            raise ConfigError("ghost_velocity_coefficient > 0 gives the bed's particles a "
+                              "velocity, which the no_slip wall extension does not read: "
+                              "set wall_velocity = 'zero' (the seed's ghost particles)")
+        bed.u[:, 0] = e * inflow.velocity
     water = fluid_block([L, h], l0)
     water.u[:, 0] = inflow.profile_velocity(water.x[:, 1])
     state = ParticleState.concatenate([bed, inflow.lattice(2), water])

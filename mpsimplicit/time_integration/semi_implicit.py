@@ -49,8 +49,6 @@ def step(model, dt: float) -> StepInfo:
     """Advance ``model.state`` by ``dt``."""
     with phase(model, "neighbors"):
         model.update_neighbors(reorder=True)
-    if model.inflows:
-        model.begin_inflow_step()
     s = model.state
     fluid = model.fluid_rows
     with phase(model, "explicit"):
