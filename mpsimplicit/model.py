@@ -38,7 +38,8 @@ class Boundary:
     is detected, the PPE's particle nearest the point holds ``p = 0`` (the level the
     pressure is measured from) and negative pressures are kept. inflows :
     ``boundaries.Inflow`` buffers (recycling inflow; their particles must be in the
-    state, from ``Inflow.lattice``).
+    state, from ``Inflow.lattice``). outlets : ``boundaries.LevelOutlet`` buffers
+    (prescribed-level outlets; each needs an outflow at its ``end``).
     """
 
     planes: list
@@ -49,6 +50,7 @@ class Boundary:
     outflows: list = field(default_factory=list)
     pressure_reference: np.ndarray | None = None
     inflows: list = field(default_factory=list)
+    outlets: list = field(default_factory=list)
 
 
 class Model:
@@ -193,10 +195,14 @@ class Model:
         #: outflows removed, oldest first (the storage), the next id to mint, and how
         #: many particles the inlets took in
         self.inflows = list(boundary.inflows)
-        if self.inflows and self.rheology != "newtonian":
-            raise ConfigError("an inflow with a non-Newtonian rheology is not built (the "
-                              "buffer's apparent viscosity is not defined): use rheology = "
-                              "'newtonian', or periodic ends")
+        self.outlets = list(boundary.outlets)
+        #: inflow or outlet buffers: fluid particles that the boundaries move, not the
+        #: momentum equation, and that hold Dirichlet pressures
+        self.buffers = bool(self.inflows or self.outlets)
+        if self.buffers and self.rheology != "newtonian":
+            raise ConfigError("an inflow or level outlet with a non-Newtonian rheology is "
+                              "not built (the buffer's apparent viscosity is not defined): "
+                              "use rheology = 'newtonian', or periodic ends")
         self.storage = np.zeros(0, dtype=np.int64)
         self.next_id = int(state.id.max(initial=-1)) + 1
         self.injected = 0
@@ -209,30 +215,40 @@ class Model:
     def fluid_rows(self) -> np.ndarray:
         """Indices of the fluid particles the momentum equation moves (cached until the
         particle set changes), unsigned as the compiled kernels take them
-        (``neighbors/cell_list.py``). An inflow's buffer particles are fluid and not in
-        it: the inflow moves them."""
+        (``neighbors/cell_list.py``). The buffers' particles (an inflow's, a level
+        outlet's) are fluid and not in it: their boundaries move them."""
         if self._fluid_rows is None or self._fluid_rows_n != self.state.n:
             free = self.state.kind == FLUID
-            if self.inflows:
+            if self.buffers:
                 free &= ~self.buffer_mask()
             self._fluid_rows = np.flatnonzero(free).astype(np.uint32)
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
 
-    # -- recycling inflow (boundaries/inflow.py) -------------------------------------------
+    def invalidate_fluid_rows(self):
+        """Recompute :attr:`fluid_rows` at its next use."""
+        self._fluid_rows = None
+
+    # -- inflow and outlet buffers (boundaries/inflow.py, boundaries/outlet.py) -----------
     def buffer_mask(self) -> np.ndarray:
-        """Boolean (N,): the inflows' buffer particles (fluid upstream of a section)."""
+        """Boolean (N,): the buffers' particles (fluid upstream of an inflow's section or
+        past an outlet's)."""
         m = np.zeros(self.state.n, dtype=bool)
         for f in self.inflows:
             m |= f.upstream(self.state)
+        for o in self.outlets:
+            m |= o.downstream(self.state)
         return m
 
     def buffer_pressure(self, mask) -> np.ndarray:
-        """The buffer's Dirichlet pressure of the particles of ``mask`` (N,), 0 elsewhere."""
+        """The buffers' Dirichlet pressure of the particles of ``mask`` (N,), 0 elsewhere."""
         p = np.zeros(self.state.n)
         for f in self.inflows:
             sel = mask & f.upstream(self.state)
             p[sel] = f.pressure(self.state.x[sel, -1])
+        for o in self.outlets:
+            sel = mask & o.downstream(self.state)
+            p[sel] = o.pressure(self.state.x[sel, -1])
         return p
 
     def drive_buffers(self, dt: float):
@@ -246,6 +262,8 @@ class Model:
             out = rows[self.state.x[rows, 0] >= f.position]
             crossed.append((k, self.state.id[out], self.state.x[out].copy(),
                             self.state.u[out].copy()))
+        for o in self.outlets:
+            o.drive(self.state, np.flatnonzero(o.downstream(self.state)), dt)
         self._crossed = crossed
         self._fluid_rows = None            # particles that passed a section are free now
 
@@ -404,7 +422,10 @@ class Model:
         A non-Newtonian rheology's viscous limit is that of its cap, the largest apparent
         viscosity any particle can take; an implicit viscous term has none."""
         c = self.config
-        umax = timestep.max_speed(self.state.u, self.fluid_rows)
+        rows = self.fluid_rows
+        if self.buffers:                  # the buffers' particles move too
+            rows = np.flatnonzero(self.state.kind == FLUID).astype(np.uint32)
+        umax = timestep.max_speed(self.state.u, rows)
         for f in self.inflows:
             umax = max(umax, f.max_speed)
         nu = self.nu if self.nu_app is None else self.hb["viscosity_max"] / self.rho

@@ -1,4 +1,5 @@
-"""Recycling inflow (boundaries/inflow.py) and the open_channel case."""
+"""Recycling inflow (boundaries/inflow.py), the level outlet (boundaries/outlet.py) and the
+open_channel case."""
 import numpy as np
 import pytest
 
@@ -117,26 +118,52 @@ def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
 def test_open_channel_restart_is_bitwise_identical(tmp_path):
     from conftest import run_and_restart
 
-    fa, fb = run_and_restart(tmp_path, "open_channel", 0.4, 0.1, **COARSE)
+    fa, fb = run_and_restart(tmp_path, "open_channel", 0.4, 0.1, outlet_depth=0.02,
+                             **COARSE)
     for k in ("x", "u", "p", "id"):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
 
 
-def test_open_channel_keeps_nusselts_film(tmp_path):
+def test_film_is_kept_and_held_to_the_end_by_a_level_outlet(tmp_path):
     """A film that enters as Nusselt's (``parabolic``) stays his: at mid-channel the
-    profile is within 5%, the depth and the discharge within 3% (h/l0 = 10; the plug's
-    development into the film is the validation suite's case, validation/open_channel.py).
-    """
+    profile is within 5%, the depth and the discharge within 3% (h/l0 = 10; the 1/7
+    law's development into the film is the validation suite's case,
+    validation/open_channel.py). With a level outlet at his depth it keeps that depth to
+    the end (within 5% a twentieth of the length before it); over a free outfall it is
+    drawn down there by more than 15%."""
     from mpsimplicit import run
 
-    r = run("open_channel", out=tmp_path, t_end=1.5, output_interval=0.1, l0=0.002,
-            inflow_profile="parabolic")
-    m = open_channel.compare(r, t_from=0.75)
-    mid = m["sections"][1]
-    assert mid["fraction"] == 0.5
-    assert mid["rrmse_u"] < 0.05
-    assert abs(mid["depth_over_nusselt"] - 1.0) < 0.03
-    assert abs(mid["discharge_over_inflow"] - 1.0) < 0.03
+    depth = {}
+    for outlet in (0.0, 0.02):
+        r = run("open_channel", out=tmp_path / f"o{outlet}", t_end=1.5, output_interval=0.1,
+                l0=0.002, inflow_profile="parabolic", outlet_depth=outlet,
+                gauges=[0.5, 0.95])
+        mid, end = open_channel.compare(r, t_from=0.75)["sections"]
+        assert mid["fraction"] == 0.5
+        assert mid["rrmse_u"] < 0.05
+        assert abs(mid["depth_over_nusselt"] - 1.0) < 0.03
+        assert abs(mid["discharge_over_inflow"] - 1.0) < 0.03
+        depth[outlet] = end["depth_over_nusselt"]
+    assert depth[0.02] > 0.95
+    assert depth[0.0] < 0.85
+
+
+def test_level_outlet_pressure_and_drive():
+    from mpsimplicit.boundaries import LevelOutlet
+
+    o = LevelOutlet(position=1.0, bed=0.0, depth=0.1, length=0.05, l0=0.01, rho=1000.0,
+                    gravity_normal=9.81)
+    assert o.end == pytest.approx(1.05)
+    np.testing.assert_allclose(o.pressure([0.005, 0.095, 0.2]),
+                               [1000 * 9.81 * 0.09, 0.0, 0.0], atol=1e-9)
+    st = fluid_block([0.02, 0.02], 0.01, origin=[0.99, 0.0])
+    st.u[:] = [0.3, 0.1]
+    inside = o.downstream(st)
+    assert inside.sum() == 2                      # the column past x = 1
+    x0 = st.x.copy()
+    o.drive(st, np.flatnonzero(inside), 0.1)
+    np.testing.assert_allclose(st.x[inside, 0], x0[inside, 0] + 0.03)
+    assert np.all(st.u[inside, 1] == 0.0) and np.all(st.x[inside, 1] == x0[inside, 1])
 
 
 def test_ghost_velocity_coefficient_drives_the_bed_layer():
@@ -169,5 +196,7 @@ def test_open_channel_configuration_errors():
         cases.build("open_channel", inflow_profile="linear", **COARSE)
     with pytest.raises(ConfigError, match="wall_velocity = 'zero'"):
         cases.build("open_channel", ghost_velocity_coefficient=5.0, **COARSE)
+    with pytest.raises(ConfigError, match="outlet_depth"):
+        cases.build("open_channel", outlet_depth=0.005, **COARSE)
     with pytest.raises(ValueError, match="velocity > 0"):
         make_inflow(velocity=0.0)

@@ -14,8 +14,12 @@ the section over the inflow's.
 At h/l0 = 10 and 20. Asserted at mid-channel at h/l0 = 20 (thresholds set before the
 runs): the velocity RRMSE <= 0.03, the depth and the discharge within 2%, and the RRMSE
 falling with resolution. The other sections are reported: the first is still developing
-from the inflow's profile, the last feels the outfall. The buffer is exact in discharge (the rows'
-sum), so a discharge off the inflow's means the channel is not steady or loses water.
+from the inflow's profile, the last feels the outfall. The buffer is exact in discharge
+(the rows' sum), so a discharge off the inflow's means the channel is not steady or loses
+water. Also reported: the same film entering as Nusselt's own profile (``parabolic``) at
+h/l0 = 20, to 3 s (docs/validation-findings.md, item 8), and the spread of the
+nearest-neighbour distances at mid-channel (over ``l0``, the last frame), which tells how
+far the particles are from a lattice.
 
 Implicit only: the weakly compressible model's acoustic limit takes this slow flow in
 some 60,000 steps at h/l0 = 20 where the implicit one takes 6,000.
@@ -68,6 +72,8 @@ def run(out, quick=False, variants=("implicit",)):
             run_label = f"h/l0 = {n}, {t_from:g} <= t <= {t_end:g} s"
             checks.append(Check(NAME, variant, run_label, "fluid_count_change",
                                 counts[-1] / counts[0] - 1.0, None, False))
+            checks.append(Check(NAME, variant, run_label, "neighbour_distance_spread",
+                                neighbour_spread(res[-1], res.config), None, False))
             checks.append(Check(NAME, variant, run_label, "steps", float(steps), None, False))
             checks.append(Check(NAME, variant, run_label, "wall_s", wall, None, False))
             curves[n] = (res, m, t_from)
@@ -76,7 +82,44 @@ def run(out, quick=False, variants=("implicit",)):
             checks.append(Check(NAME, variant, f"x/L = 0.5, h/l0 = {resolutions}",
                                 "error_falls_with_resolution", 0.0 if falls else 1.0, 0.5,
                                 variant == "implicit" and not quick))
+        if not quick:
+            checks += _nusselt_inflow(out, variant)
     _plot(out, curves)
+    return checks
+
+
+def neighbour_spread(frame, cfg, window=(0.15, 0.25)) -> float:
+    """Std of the fluid's nearest-neighbour distances over ``l0`` in ``window`` (x / L),
+    two spacings clear of the bed and the surface."""
+    from scipy.spatial import cKDTree
+
+    l0, L = cfg["l0"], cfg["length"]
+    x = frame.x[frame.kind == 0]
+    d = cKDTree(x).query(x, k=2)[0][:, 1]
+    sel = ((x[:, 0] > window[0] * L) & (x[:, 0] < window[1] * L) & (x[:, 1] > 2 * l0)
+           & (x[:, 1] < cfg["inflow_depth"] - 2 * l0))
+    return float(np.std(d[sel]) / l0)
+
+
+def _nusselt_inflow(out, variant, n=20, t_end=3.0, t_from=1.5):
+    """The film entering as Nusselt's profile (reported)."""
+    res, wall, steps = run_case("open_channel", out / f"{variant}_parabolic_h{n}", variant,
+                                l0=DEPTH / n, t_end=t_end, output_interval=0.1,
+                                inflow_profile="parabolic")
+    m = case.compare(res, t_from=t_from)
+    checks = []
+    for sec in m["sections"]:
+        label = (f"parabolic inflow, x/L = {sec['fraction']:g}, h/l0 = {n}, {t_from:g} <= t "
+                 f"<= {t_end:g} s")
+        checks.append(Check(NAME, variant, label, "rrmse_u", sec["rrmse_u"], None, False))
+        checks.append(Check(NAME, variant, label, "depth_over_nusselt",
+                            sec["depth_over_nusselt"], None, False))
+        checks.append(Check(NAME, variant, label, "discharge_over_inflow",
+                            sec["discharge_over_inflow"], None, False))
+    label = f"parabolic inflow, h/l0 = {n}, {t_from:g} <= t <= {t_end:g} s"
+    checks.append(Check(NAME, variant, label, "neighbour_distance_spread",
+                        neighbour_spread(res[-1], res.config), None, False))
+    checks.append(Check(NAME, variant, label, "wall_s", wall, None, False))
     return checks
 
 

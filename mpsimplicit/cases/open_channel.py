@@ -16,10 +16,12 @@ and discharge at the gauge sections against it. The film is subcritical (Froude 
 0.3): its depth is set from downstream, so an inflow depth other than Nusselt's does not
 relax to his within the channel.
 
-The seed's Ch. 4 channel (3.6 m, 0.242 m deep at 0.206 m/s, water) is
-``--set length=3.6 --set inflow_depth=0.242 --set inflow_velocity=0.206 --set nu=1e-6
---set slope=0 --set l0=0.01``; the seed ran it for 500 s. Its downstream end is a free
-outfall here, which draws the depth down (the seed does not say what held its tailwater).
+A level outlet (``outlet_depth > 0``, ``boundaries/outlet.py``) holds a tailwater level at
+the end instead of the free outfall. The seed's Ch. 4 channel (3.6 m, 0.242 m deep at
+0.206 m/s, water) is ``--set length=3.6 --set inflow_depth=0.242 --set
+inflow_velocity=0.206 --set outlet_depth=0.242 --set nu=1e-6 --set slope=0 --set l0=0.01
+--set dt_max=0.02 --set viscous_integration=explicit``; the seed ran it for 500 s (the
+seed does not say what held its tailwater).
 The seed's roughness model, ghost particles below the bed moving at ``e`` times the mean
 velocity, is ``--set wall_velocity=zero --set ghost_velocity_coefficient=e``; the seed
 fitted ``e`` per bed and spacing (its values: docs/method.md), and no value is validated
@@ -29,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..boundaries import Inflow, Outflow
+from ..boundaries import Inflow, LevelOutlet, Outflow
 from ..model import Boundary, Model
 from ..parameters import ConfigError, Parameter as P, solver_part
 from ..particles import ParticleState, fluid_block, layers_needed, plates
@@ -49,6 +51,9 @@ PARAMETERS = [
       "speed), parabolic (a laminar film) or power_law (1/7, turbulent)",
       choices=PROFILES),
     P("slope", "float", 0.1, "-", "bed slope S0 (tan of the bed angle)", 0.0, 1.0),
+    P("outlet_depth", "float", 0.0, "m",
+      "tailwater depth held by a level outlet at the end (boundaries/outlet.py; 0: a "
+      "free outfall)", 0.0),
     P("ghost_velocity_coefficient", "float", 0.0, "-",
       "the seed's bed roughness (Ch. 4, Eq. 4.1): the bed's wall and dummy particles "
       "carry e times the mean inflow velocity along x (needs wall_velocity = 'zero'); e "
@@ -113,8 +118,18 @@ def build(config: dict) -> Model:
     if L < 4 * inflow.length:
         raise ConfigError(f"length = {L:g} m is too short for the inlet buffer "
                           f"({inflow.length:g} m): give at least {4 * inflow.length:g} m")
-    # the bed from the buffer's back to the free end (the lower of two plates)
-    walls, planes = plates([L + inflow.length], h + (nl + 2) * l0, l0, nl)
+    th = _angle(config)
+    outlet = None
+    if config["outlet_depth"] > 0:
+        if config["outlet_depth"] < 3 * l0:
+            raise ConfigError(f"outlet_depth = {config['outlet_depth']:g} m is under three "
+                              f"spacings at l0 = {l0:g} m")
+        outlet = LevelOutlet(position=L, bed=0.0, depth=config["outlet_depth"],
+                             length=inflow.length, l0=l0, rho=config["rho"],
+                             gravity_normal=G * np.cos(th))
+    end = L if outlet is None else outlet.end
+    # the bed from the inlet buffer's back to the end (the lower of two plates)
+    walls, planes = plates([end + inflow.length], h + (nl + 2) * l0, l0, nl)
     bed = walls.take(np.flatnonzero(walls.x[:, 1] < 0))
     bed.x[:, 0] -= inflow.length
     e = config["ghost_velocity_coefficient"]
@@ -124,13 +139,14 @@ def build(config: dict) -> Model:
                               "velocity, which the no_slip wall extension does not read: "
                               "set wall_velocity = 'zero' (the seed's ghost particles)")
         bed.u[:, 0] = e * inflow.velocity
-    water = fluid_block([L, h], l0)
+    water = fluid_block([end, h], l0)
     water.u[:, 0] = inflow.profile_velocity(water.x[:, 1])
     state = ParticleState.concatenate([bed, inflow.lattice(2), water])
     pad = (nl + 2) * l0
     boundary = Boundary(planes[:1], domain_lo=np.array([-inflow.length - pad, -1.0]),
-                        domain_hi=np.array([L + 1.0, 10 * h + 1.0]),
-                        outflows=[Outflow(axis=0, position=L)], inflows=[inflow])
+                        domain_hi=np.array([end + 1.0, 10 * h + 1.0]),
+                        outflows=[Outflow(axis=0, position=end)], inflows=[inflow],
+                        outlets=[] if outlet is None else [outlet])
     cfg = dict(config)
     cfg["body_force"] = _gravity(config)
     return Model(state, boundary, solver_part(cfg),
@@ -141,7 +157,8 @@ def estimate_particles(config: dict) -> int:
     """Particle count of ``build(config)`` (fluid, buffer and bed), without building it."""
     l0 = config["l0"]
     t = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
-    return int((config["length"] + 2 * t) * (config["inflow_depth"] + t) / l0**2)
+    outlet = t + l0 if config["outlet_depth"] > 0 else 0.0
+    return int((config["length"] + 2 * t + outlet) * (config["inflow_depth"] + t) / l0**2)
 
 
 def section(frame, x0, l0, window=None):
@@ -165,10 +182,10 @@ def section_discharge(frame, x0, l0, window=None):
 
 def compare(results, t_from: float | None = None) -> dict:
     """At each gauge section (``gauges`` times the length), from ``t_from`` (default half
-    the run) on, time-averaged: the velocity profile against Nusselt's film of the inflow
-    discharge (RRMSE), the depth over Nusselt's (the gauge: top of the connected fluid),
-    and the discharge over the inflow's. Only meaningful for a laminar film (nu > 0,
-    slope > 0)."""
+    the run) on, time-averaged: the depth (the gauge: top of the connected fluid) over
+    the inflow depth, and the discharge over the inflow's. For Nusselt's film (slope > 0,
+    ``inflow_velocity = 0``) also the velocity profile against his (RRMSE) and the depth
+    over his."""
     from ..compare import rrmse
     from .flume import surface_profile
 
@@ -176,6 +193,7 @@ def compare(results, t_from: float | None = None) -> dict:
     l0, L = cfg["l0"], cfg["length"]
     inflow = make_inflow(cfg)
     q_in = inflow.discharge()
+    film = cfg["inflow_velocity"] <= 0
     t_from = 0.5 * cfg["t_end"] if t_from is None else t_from
     frames = [fr for fr in results if fr.time >= t_from - 1e-12]
     out = {"q_inflow": q_in, "t_from": t_from, "frames": len(frames), "sections": []}
@@ -188,11 +206,14 @@ def compare(results, t_from: float | None = None) -> dict:
             us.append(u)
             depth.append(float(surface_profile(fr, l0, [x0])[0]))
             q.append(section_discharge(fr, x0, l0, 2 * l0))
-        y, u = np.concatenate(ys), np.concatenate(us)
-        ref, h = nusselt_film(y, q_in, cfg)
-        out["sections"].append({
-            "x": x0, "fraction": g, "rrmse_u": rrmse(u, ref),
-            "depth_over_nusselt": float(np.nanmean(depth)) / h,
-            "discharge_over_inflow": float(np.mean(q)) / q_in,
-            "nusselt_depth": h})
+        row = {"x": x0, "fraction": g,
+               "depth_over_inflow_depth": float(np.nanmean(depth)) / inflow.depth,
+               "discharge_over_inflow": float(np.mean(q)) / q_in}
+        if film:
+            y, u = np.concatenate(ys), np.concatenate(us)
+            ref, h = nusselt_film(y, q_in, cfg)
+            row.update({"rrmse_u": rrmse(u, ref),
+                        "depth_over_nusselt": float(np.nanmean(depth)) / h,
+                        "nusselt_depth": h})
+        out["sections"].append(row)
     return out

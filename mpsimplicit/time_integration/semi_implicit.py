@@ -49,7 +49,9 @@ def step(model, dt: float) -> StepInfo:
     """Advance ``model.state`` by ``dt``."""
     with phase(model, "neighbors"):
         model.update_neighbors(reorder=True)
-    s = model.state
+    if model.buffers:
+        model.invalidate_fluid_rows()    # the last step's correction may have moved
+    s = model.state                      # particles into or out of a buffer
     fluid = model.fluid_rows
     with phase(model, "explicit"):
         if model.phases is not None:
@@ -211,8 +213,8 @@ def predict(model, acc, dt, fluid, porous=None):
     zones with the explicit viscous term, ``u* = (u + dt a) / (1 + dt D)`` (the implicit
     drag; an implicit viscous step has it in its solve already)."""
     s = model.state
-    if model.inflows:
-        model.drive_buffers(dt)      # the buffers move by their inflow profiles
+    if model.buffers:
+        model.drive_buffers(dt)      # the buffers move as their boundaries say
     if porous is None or model.viscous_implicit:
         _jit.predict(fluid, s.u, s.x, acc, dt)
     else:
@@ -263,8 +265,8 @@ def free_surface(model, n_star, count=None):
         count = ops.neighbor_count(model.geometry(), model.c_density.re)
     surface = detect_free_surface(model.state.kind, n_star, count, model.c_density.n0,
                                   model.c_density.count, model.beta, model.beta_count)
-    if model.inflows:
-        surface |= model.buffer_mask()   # Dirichlet rows: the buffer's own pressure
+    if model.buffers:
+        surface |= model.buffer_mask()   # Dirichlet rows: the buffers' own pressures
     return surface
 
 
@@ -275,7 +277,7 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
     shift = model.rho * model.compressibility / dt**2
     truncate = model.c_amg is not None and model.amg_matrix == "truncated"
     ratio = None if model.props is None else model.props.rho / model.rho
-    known = model.buffer_pressure(surface) if model.inflows else None
+    known = model.buffer_pressure(surface) if model.buffers else None
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace,
@@ -318,7 +320,7 @@ def solve_pressure(model, system, b):
     s.p[:] = 0.0
     # negative pressures are clipped at a free surface's level, kept in a filled domain
     s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
-    if model.inflows:
+    if model.buffers:
         buffer = model.buffer_mask()
         s.p[buffer] = model.buffer_pressure(buffer)[buffer]
     copy_dummy_pressure(s)
@@ -339,7 +341,7 @@ def state_equation_pressure(model, n_star, surface):
     p = tait(n_star, model.c_density.n0, model.rho, model.sound_speed, model.eos_gamma)
     p[surface | (s.kind == DUMMY)] = 0.0
     s.p[:] = np.maximum(p, 0.0)
-    if model.inflows:
+    if model.buffers:
         buffer = model.buffer_mask()
         s.p[buffer] = model.buffer_pressure(buffer)[buffer]
     copy_dummy_pressure(s)
