@@ -1,4 +1,4 @@
-"""Open-channel flow fed by a recycling inflow, free outfall at the end (the seed, Ch. 4); a laminar film by default, a minute.
+"""Open-channel flow fed by a recycling inflow, ending in a free outfall or a level outlet (the seed, Ch. 4); a laminar film by default, a minute.
 
 A straight channel ``length`` long on a bed slope ``slope``; coordinates follow the bed (x
 along it from the inlet section, y normal to it), gravity tilted. Water enters through
@@ -8,7 +8,7 @@ the profile ``inflow_profile``, and leaves over the free end of the bed at ``x =
 length``; the particles that leave are stored and fed back in at the inlet.
 
 The defaults are a laminar film (``nu = 1e-3 m^2/s``, slope 0.1, 0.02 m deep at ``l0 =
-0.001 m``) that enters with the blunt 1/7-law profile (``power_law``) and the discharge of
+0.002 m``, 6 s of flow) that enters with the blunt 1/7-law profile (``power_law``) and the discharge of
 Nusselt's film of that depth: downstream it must become Nusselt's steady film
 (:func:`nusselt_film`), the half-parabola ``u = (g sin(theta) / nu) (h y - y^2 / 2)`` of
 depth ``h = (3 nu q / (g sin(theta)))^(1/3)``. ``compare()`` returns the profile, depth
@@ -40,8 +40,9 @@ from ..boundaries.inflow import PROFILES
 NAME = "open_channel"
 G = 9.81
 PARAMETERS = [
-    P("length", "float", 0.4, "m", "channel length from the inlet section to the free end",
-      0.0, low_open=True),
+    P("length", "float", 0.4, "m",
+      "channel length from the inlet section to the free end (or the level outlet's "
+      "section)", 0.0, low_open=True),
     P("inflow_depth", "float", 0.02, "m", "water depth at the inlet", 0.0, low_open=True),
     P("inflow_velocity", "float", 0.0, "m/s",
       "mean inflow velocity (0: the discharge of Nusselt's film inflow_depth deep, "
@@ -61,7 +62,7 @@ PARAMETERS = [
     P("gauges", "vector", [0.25, 0.5, 0.75], "-",
       "sections compared by compare(), as fractions of the length"),
 ]
-DEFAULTS = {"l0": 0.001, "nu": 1.0e-3, "viscous_integration": "implicit",
+DEFAULTS = {"l0": 0.002, "nu": 1.0e-3, "viscous_integration": "implicit",
             "t_end": 6.0, "output_interval": 0.1}
 
 
