@@ -144,7 +144,7 @@ class Inflow:
 
     def mirror(self, state, rows):
         """Free particles of ``rows`` upstream of the section: mirrored downstream of it,
-        the streamwise velocity reversed. Returns how many."""
+        the streamwise velocity made positive. Returns how many."""
         back = rows[state.x[rows, 0] < self.position]
         if back.size:
             state.x[back, 0] = 2.0 * self.position - state.x[back, 0]
