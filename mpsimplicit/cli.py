@@ -146,8 +146,10 @@ def _run(args):
     try:
         from .io import read
 
+        # numbers and records (an open channel's sections), not the series behind them
         summary["compare"] = {k: v for k, v in cases.get_case(name).compare(
-            read(path)).items() if not isinstance(v, list)}
+            read(path)).items() if not isinstance(v, list)
+            or (v and all(isinstance(e, dict) for e in v))}
     except Exception as err:  # comparison is a convenience; the run itself succeeded
         summary["compare_error"] = str(err)
     (path.parent / "summary.json").write_text(json.dumps(summary, indent=2))

@@ -200,3 +200,18 @@ def test_open_channel_configuration_errors():
         cases.build("open_channel", outlet_depth=0.005, **COARSE)
     with pytest.raises(ValueError, match="velocity > 0"):
         make_inflow(velocity=0.0)
+
+
+def test_cli_summary_holds_the_sections_and_the_recycling_counts(tmp_path):
+    import json
+
+    from mpsimplicit.cli import main
+
+    assert main(["run", "open_channel", "--out", str(tmp_path), "--set", "l0=0.004",
+                 "--set", "length=0.2", "--set", "t_end=0.4"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["particles_injected"] > 0 and summary["particles_removed"] > 0
+    assert summary["particles_in_storage"] >= 0
+    sections = summary["compare"]["sections"]
+    assert [s["fraction"] for s in sections] == [0.25, 0.5, 0.75]
+    assert all(np.isfinite(s["discharge_over_inflow"]) for s in sections)
