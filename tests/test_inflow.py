@@ -215,3 +215,42 @@ def test_cli_summary_holds_the_sections_and_the_recycling_counts(tmp_path):
     sections = summary["compare"]["sections"]
     assert [s["fraction"] for s in sections] == [0.25, 0.5, 0.75]
     assert all(np.isfinite(s["discharge_over_inflow"]) for s in sections)
+
+
+def test_inflow_runs_in_3d_with_a_periodic_width():
+    """A 3D film fed through an inflow whose buffer spans a periodic width: the buffer's
+    rows stay full across the width, the count balances, and the water moves on."""
+    from mpsimplicit import Boundary, Model
+    from mpsimplicit.boundaries import Outflow
+    from mpsimplicit.particles import ParticleState, layers_needed, plates
+
+    l0, L, W, h = 0.004, 0.12, 0.06, 0.02
+    th = np.arctan(0.1)
+    g_n = 9.81 * np.cos(th)
+    U = 9.81 * np.sin(th) * h**2 / (3e-3)
+    nl = layers_needed(4.0 * l0, l0)
+    f = Inflow(position=0.0, bed=0.0, depth=h, velocity=U, l0=l0, layers=nl + 1,
+               rho=1000.0, gravity_normal=g_n, profile="parabolic", lateral=(0.0, W))
+    walls, planes = plates([L + f.length, W], h + (nl + 2) * l0, l0, nl)
+    bed = walls.take(np.flatnonzero(walls.x[:, -1] < 0))
+    bed.x[:, 0] -= f.length
+    water = fluid_block([L, W, h], l0)
+    water.u[:, 0] = f.profile_velocity(water.x[:, -1])
+    state = ParticleState.concatenate([bed, f.lattice(3), water])
+    boundary = Boundary(planes[:1], domain_lo=np.array([-f.length - 0.05, -0.05, -0.05]),
+                        domain_hi=np.array([L + 0.5, W + 0.05, 0.5]),
+                        period=np.array([0.0, W, 0.0]), period_lo=np.zeros(3),
+                        outflows=[Outflow(axis=0, position=L)], inflows=[f])
+    cfg = {"l0": l0, "nu": 1e-3, "viscous_integration": "implicit",
+           "body_force": [9.81 * np.sin(th), 0.0, -g_n]}
+    model = Model(state, boundary, cfg, velocity_scale=0.5)
+    n0 = int((model.state.kind == FLUID).sum())
+    for _ in range(150):
+        model.step(model.time_step())
+    s = model.state
+    assert model.injected > 0 and model.removed > 0
+    assert int((s.kind == FLUID).sum()) == n0 + model.injected - model.removed
+    assert np.unique(s.id).size == s.n
+    buffer = model.buffer_mask()
+    assert buffer.sum() == f.lattice(3).n
+    assert np.all(np.isfinite(s.p)) and s.u[model.fluid_rows, 0].mean() > 0.5 * U
