@@ -254,3 +254,18 @@ def test_inflow_runs_in_3d_with_a_periodic_width():
     buffer = model.buffer_mask()
     assert buffer.sum() == f.lattice(3).n
     assert np.all(np.isfinite(s.p)) and s.u[model.fluid_rows, 0].mean() > 0.5 * U
+
+
+def test_weakly_compressible_pressure_keeps_the_buffers_hydrostatic():
+    """Under the equation of state the buffers hold their own pressures too."""
+    model, cfg = cases.build("open_channel", pressure="weakly_compressible",
+                             outlet_depth=0.02, **COARSE)
+    for _ in range(200):
+        model.step(model.time_step())
+    s = model.state
+    f, o = model.inflows[0], model.outlets[0]
+    inlet, outlet = f.upstream(s), o.downstream(s)
+    assert inlet.any() and outlet.any()
+    np.testing.assert_array_equal(s.p[inlet], f.pressure(s.x[inlet, 1]))
+    np.testing.assert_array_equal(s.p[outlet], o.pressure(s.x[outlet, 1]))
+    assert model.injected > 0 and np.all(np.isfinite(s.p))
