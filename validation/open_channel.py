@@ -2,14 +2,14 @@
 case): the inflow buffer, its storage and the outfall.
 
 A film 0.02 m deep (``nu = 1e-3 m^2/s``, bed slope 0.1, 0.4 m long) enters with the
-blunt 1/7-law profile (zero at the bed, 0.78 of the surface speed at a tenth of the depth)
-carrying the discharge of Nusselt's film of that depth, ``q = g sin(theta) h^3 / (3 nu)``.
-Downstream it must become Nusselt's film, the half-parabola ``u = (g sin(theta) / nu) (h y
-- y^2 / 2)``, at the same depth; the free end draws the depth down over its last few
-depths. From the inflow's profile everywhere at t = 0 to t = 6 s (two flow-throughs),
-the frames of 3 <= t <= 6 s averaged. At each gauge section (1/4, 1/2 and 3/4 of the length): the RRMSE
-of the along-bed velocity against Nusselt's, the depth over his, and the discharge through
-the section over the inflow's.
+blunt 1/7-law profile (zero at the bed, 0.72 of the surface speed at a tenth of the
+depth) carrying the discharge of Nusselt's film of that depth, ``q = g sin(theta) h^3 /
+(3 nu)``. Downstream it must become Nusselt's film, the half-parabola ``u = (g
+sin(theta) / nu) (h y - y^2 / 2)``, at the same depth; the free end draws the depth down
+over its last few depths. From the inflow's profile everywhere at t = 0 to t = 6 s (two
+flow-throughs), the frames of 3 <= t <= 6 s averaged. At each gauge section (1/4, 1/2
+and 3/4 of the length): the RRMSE of the along-bed velocity against Nusselt's, the depth
+over his, and the discharge through the section over the inflow's.
 
 At h/l0 = 10 and 20. Asserted at mid-channel at h/l0 = 20 (thresholds set before the
 runs): the velocity RRMSE <= 0.03, the depth and the discharge within 2%, and the RRMSE

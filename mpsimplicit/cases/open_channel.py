@@ -8,10 +8,10 @@ the profile ``inflow_profile``, and leaves over the free end of the bed at ``x =
 length``; the particles that leave are stored and fed back in at the inlet.
 
 The defaults are a laminar film (``nu = 1e-3 m^2/s``, slope 0.1, 0.02 m deep at ``l0 =
-0.002 m``, 6 s of flow) that enters with the blunt 1/7-law profile (``power_law``) and the discharge of
-Nusselt's film of that depth: downstream it must become Nusselt's steady film
-(:func:`nusselt_film`), the half-parabola ``u = (g sin(theta) / nu) (h y - y^2 / 2)`` of
-depth ``h = (3 nu q / (g sin(theta)))^(1/3)``. ``compare()`` returns the profile, depth
+0.002 m``, 6 s of flow) that enters with the blunt 1/7-law profile (``power_law``) and
+the discharge of Nusselt's film of that depth: downstream it must become Nusselt's steady
+film (:func:`nusselt_film`), the half-parabola ``u = (g sin(theta) / nu) (h y - y^2 /
+2)`` of depth ``h = (3 nu q / (g sin(theta)))^(1/3)``. ``compare()`` returns the profile, depth
 and discharge at the gauge sections against it. The film is subcritical (Froude number
 0.3): its depth is set from downstream, so an inflow depth other than Nusselt's does not
 relax to his within the channel.
