@@ -86,7 +86,7 @@ def step(model, dt: float) -> StepInfo:
             if porous is not None:
                 b = b / porous[2][system.rows]      # the PPE for the density rho / c
             if system.dirichlet_rhs is not None:
-                b = b + system.dirichlet_rhs        # an inflow buffer's known pressures
+                b = b + system.dirichlet_rhs        # the buffers' known pressures
             if model.reference is not None:
                 # a filled domain: the Neumann problem is solvable only for a source of
                 # zero sum (the constant is its null vector); the held particle then
