@@ -115,6 +115,24 @@ def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
         np.testing.assert_allclose(np.diff(xs), f.l0, rtol=1e-9)
 
 
+def test_storage_is_used_oldest_first():
+    """The inlet takes the stored ids in the order the outlet stored them."""
+    model, _ = cases.build("open_channel", **COARSE)
+    start = model.next_id + 1000
+    stored = start + np.arange(200, dtype=np.int64)[::-1]      # an order to keep
+    model.storage = stored.copy()
+    model.next_id = start + 200
+    before = set(model.state.id.tolist())
+    while model.injected == 0:
+        model.step(model.time_step())
+    k = model.injected
+    new = sorted(set(model.state.id.tolist()) - before)
+    assert sorted(stored[:k].tolist()) == new
+    removed = model.removed
+    assert np.array_equal(model.storage[:200 - k], stored[k:])  # the rest, in order
+    assert model.storage.size == 200 - k + removed
+
+
 def test_open_channel_restart_is_bitwise_identical(tmp_path):
     from conftest import run_and_restart
 
