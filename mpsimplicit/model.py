@@ -191,9 +191,6 @@ class Model:
                                       spacing=l0)
         self.workspace = Workspace()     # the PPE's arrays, reused step to step
         self.removed = 0
-        #: recycling inflow (``boundaries/inflow.py``): the ids of the particles the
-        #: outflows removed, oldest first (the storage), the next id to mint, and how
-        #: many particles the inlets took in
         self.inflows = list(boundary.inflows)
         self.outlets = list(boundary.outlets)
         #: inflow or outlet buffers: fluid particles that the boundaries move, not the
@@ -203,6 +200,9 @@ class Model:
             raise ConfigError("an inflow or level outlet with a non-Newtonian rheology is "
                               "not built (the buffer's apparent viscosity is not defined): "
                               "use rheology = 'newtonian', or periodic ends")
+        #: recycling inflow (``boundaries/inflow.py``): the ids of the particles the
+        #: outflows removed, oldest first (the storage), the next id to mint, and how
+        #: many particles the inlets took in
         self.storage = np.zeros(0, dtype=np.int64)
         self.next_id = int(state.id.max(initial=-1)) + 1
         self.injected = 0
@@ -251,17 +251,22 @@ class Model:
             p[sel] = o.pressure(self.state.x[sel, -1])
         return p
 
+    def hold_buffer_pressures(self):
+        """Set the buffers' particles to their Dirichlet pressures (after a solve or the
+        equation of state)."""
+        buffer = self.buffer_mask()
+        self.state.p[buffer] = self.buffer_pressure(buffer)[buffer]
+
     def drive_buffers(self, dt: float):
-        """Move the buffer particles by their inflow profiles over ``dt``, and remember
-        (by id) where those that passed their section got to: :meth:`inject` puts their
-        successors ``Inflow.length`` behind those places, on their rows."""
+        """Move the buffer particles as their boundaries say over ``dt``, and remember
+        where the inflow particles that passed their section got to: :meth:`inject` puts
+        their successors ``Inflow.length`` behind those places, on their rows."""
         crossed = []
         for k, f in enumerate(self.inflows):
             rows = np.flatnonzero(f.upstream(self.state))
             f.drive(self.state, rows, dt)
             out = rows[self.state.x[rows, 0] >= f.position]
-            crossed.append((k, self.state.id[out], self.state.x[out].copy(),
-                            self.state.u[out].copy()))
+            crossed.append((k, self.state.x[out].copy(), self.state.u[out].copy()))
         for o in self.outlets:
             o.drive(self.state, np.flatnonzero(o.downstream(self.state)), dt)
         self._crossed = crossed
@@ -278,7 +283,7 @@ class Model:
         then new ones. Returns how many were injected."""
         crossed, self._crossed = self._crossed or [], None
         parts = []
-        for k, _, x, u in crossed:
+        for k, x, u in crossed:
             n = x.shape[0]
             if n == 0:
                 continue
@@ -426,8 +431,6 @@ class Model:
         if self.buffers:                  # the buffers' particles move too
             rows = np.flatnonzero(self.state.kind == FLUID).astype(np.uint32)
         umax = timestep.max_speed(self.state.u, rows)
-        for f in self.inflows:
-            umax = max(umax, f.max_speed)
         nu = self.nu if self.nu_app is None else self.hb["viscosity_max"] / self.rho
         if self.phases is not None:
             # mu / rho of a mixture lies between the two fluids' nu (monotone in C)

@@ -321,8 +321,7 @@ def solve_pressure(model, system, b):
     # negative pressures are clipped at a free surface's level, kept in a filled domain
     s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
     if model.buffers:
-        buffer = model.buffer_mask()
-        s.p[buffer] = model.buffer_pressure(buffer)[buffer]
+        model.hold_buffer_pressures()
     copy_dummy_pressure(s)
     return result
 
@@ -342,8 +341,7 @@ def state_equation_pressure(model, n_star, surface):
     p[surface | (s.kind == DUMMY)] = 0.0
     s.p[:] = np.maximum(p, 0.0)
     if model.buffers:
-        buffer = model.buffer_mask()
-        s.p[buffer] = model.buffer_pressure(buffer)[buffer]
+        model.hold_buffer_pressures()
     copy_dummy_pressure(s)
     return SolveResult(0, 0.0, True, 0.0, 0.0)
 
