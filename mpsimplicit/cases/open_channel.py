@@ -36,6 +36,7 @@ from ..model import Boundary, Model
 from ..parameters import ConfigError, Parameter as P, solver_part
 from ..particles import ParticleState, fluid_block, layers_needed, plates
 from ..boundaries.inflow import PROFILES
+from .flume import _gravity as flume_gravity
 
 NAME = "open_channel"
 G = 9.81
@@ -68,11 +69,6 @@ DEFAULTS = {"l0": 0.002, "nu": 1.0e-3, "viscous_integration": "implicit",
 
 def _angle(config) -> float:
     return float(np.arctan(config["slope"]))
-
-
-def _gravity(config):
-    th = _angle(config)
-    return [G * np.sin(th), -G * np.cos(th)]
 
 
 def inflow_velocity(config) -> float:
@@ -149,7 +145,7 @@ def build(config: dict) -> Model:
                         outflows=[Outflow(axis=0, position=end)], inflows=[inflow],
                         outlets=[] if outlet is None else [outlet])
     cfg = dict(config)
-    cfg["body_force"] = _gravity(config)
+    cfg["body_force"] = flume_gravity(config["slope"])   # along and normal to the bed
     return Model(state, boundary, solver_part(cfg),
                  velocity_scale=max(inflow.max_speed, np.sqrt(G * h)))
 
