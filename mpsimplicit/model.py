@@ -145,6 +145,12 @@ class Model:
             raise ConfigError(f"wall_friction = {cfg['wall_friction']!r} needs the explicit "
                               "viscous term: set viscous_integration = 'explicit' (or "
                               "wall_friction = 'laminar')")
+        self.viscous_operator = cfg["viscous_operator"]
+        if self.viscous_operator != "pair" and any(p.slip for p in boundary.planes):
+            raise ConfigError(f"viscous_operator = {self.viscous_operator!r} needs no-slip "
+                              "walls: a free-slip plane mirrors the tangential velocity, "
+                              "which the correction's gradient does not follow; use "
+                              "viscous_operator = 'pair'")
         #: porous zones (``physics/porous.py``), None without them
         self.porous = PorousMedium.from_config(cfg, d)
         self.porous_surface_warned = False

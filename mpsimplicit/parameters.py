@@ -164,6 +164,11 @@ SOLVER = [
       "wall stress with no_slip walls: laminar (viscous stress of the resolved profile) or "
       "log_law (smooth-wall law of the wall, Launder & Spalding 1974, for turbulent flows "
       "whose wall layer the spacing does not resolve)", choices=("laminar", "log_law")),
+    P("viscous_operator", "str", "pair", "-",
+      "viscous Laplacian: pair (the plain MPS pair sum) or gradient_corrected (each pair "
+      "less its first-order term, Fatehi & Manzari 2011: exact for linear velocity fields "
+      "on disordered particles; no-slip or resting walls)",
+      choices=("pair", "gradient_corrected")),
     P("weight", "str", "koshizuka", "-", "weight function", choices=WEIGHT_NAMES),
     P("re_density", "float", 2.1, "l0", "radius of number density and free surface", 1.0,
       low_open=True),
@@ -348,7 +353,7 @@ GROUPS = {
 _GROUP_OF = {
     "l0": "geometry",
     "rho": "fluid", "nu": "fluid", "body_force": "fluid", "wall_velocity": "fluid",
-    "wall_friction": "fluid",
+    "wall_friction": "fluid", "viscous_operator": "fluid",
     "weight": "operators", "re_density": "operators", "re_gradient": "operators",
     "re_laplacian": "operators", "skin": "operators", "scheme": "operators",
     "gradient": "operators", "laplacian": "operators",

@@ -185,6 +185,10 @@ GUARDS = {
     ("laplacian", "koshizuka", "sinusoidal", 0.0, 2.1): 3.22e-02,
     ("laplacian", "khayyer_gotoh", "quadratic", 0.2, 4.0): 9.69e-01,
     ("laplacian", "khayyer_gotoh", "sinusoidal", 0.0, 4.0): 1.05e-01,
+    ("laplacian", "koshizuka+gc", "quadratic", 0.2, 4.0): 1.45e-02,
+    ("laplacian", "koshizuka+gc", "quadratic", 0.2, 2.1): 5.06e-02,
+    ("laplacian", "khayyer_gotoh+gc", "quadratic", 0.2, 4.0): 6.23e-02,
+    ("laplacian", "koshizuka+gc", "sinusoidal", 0.2, 3.0): 7.15e-02,
 }
 
 

@@ -159,8 +159,23 @@ def strain_rate(g: Geometry, u, weight: WeightFunction, c: LatticeConstants, row
     ``wall_mirror``: ``(plane, depth, walls, d_min)`` to give wall and dummy particles the
     no-slip extension of the fluid particle's velocity (``plane``, ``depth`` from
     ``physics._jit.wall_planes``, ``walls`` the ``PlaneWalls``); None: their own."""
+    return _strain_kernel(g, u, weight, c, rows, wall_mirror, np.zeros(g.x.shape[0]))
+
+
+def velocity_gradient(g: Geometry, u, weight: WeightFunction, c: LatticeConstants,
+                      rows=None, wall_mirror=None):
+    """The corrected gradient of every component of ``u`` (N, d): (N, d, d),
+    ``[i, c, k] = d u_c / d x_k`` (zero outside ``rows``), exact for linear fields where the
+    moment matrix's determinant is at least ``MIN_MOMENT_DET`` (else the plain MPS
+    gradient). ``wall_mirror`` as in :func:`strain_rate`, whose kernel this is."""
     n, d = g.x.shape
-    out = np.zeros(n)
+    return _strain_kernel(g, u, weight, c, rows, wall_mirror, np.zeros((n, d, d)))
+
+
+def _strain_kernel(g, u, weight, c, rows, wall_mirror, out):
+    """Run ``_jit.strain_rate`` into ``out``: (N,) for ``|S|``, (N, d, d) for the
+    gradient."""
+    n, d = g.x.shape
     if wall_mirror is None:
         # a 2-D plane array compiles the kernel without the extension
         plane, depth, point, normal, d_min = (np.zeros((1, 1), np.int64), np.zeros(1),
@@ -232,5 +247,6 @@ def laplacian(g: Geometry, f, weight: WeightFunction, c: LatticeConstants, rows=
 
 __all__ = ["Geometry", "GRADIENTS", "number_density", "neighbor_count", "density_and_count",
            "density_count_and_divergence",
-           "gradient", "strain_rate", "divergence", "density_rate", "neighbor_average",
+           "gradient", "strain_rate", "velocity_gradient", "divergence", "density_rate",
+           "neighbor_average",
            "laplacian"]

@@ -390,6 +390,10 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
     each velocity component (``L_i = I`` where ``det < min_det``), for SPS-LES and the
     non-Newtonian rheology. The distances are staged per row (module docstring).
 
+    With a 3-D ``out`` (N, d, d) the kernel writes the corrected velocity gradient itself,
+    ``out[i, c, k] = d u_c / d x_k``, instead of ``|S|`` (the gradient-corrected viscous
+    Laplacian, ``physics._jit.viscous_no_slip``); the rank is known when it compiles.
+
     With a 1-D ``plane``, a wall or dummy particle ``j`` behind wall plane ``plane[j] >= 0`` (at
     ``depth[j]``; ``physics._jit.wall_planes``) enters with the no-slip extension of the
     viscous term, ``u_j = U - (depth_j / d_i) (u_i - U)`` (``d_i >= d_min`` the distance of
@@ -471,6 +475,14 @@ def strain_rate(rows, x, u, indptr, indices, period, re, wkind, coef, min_det, o
                 for k in range(d):
                     for l in range(d):
                         inv[k, l] = 1.0 if k == l else 0.0
+            if out.ndim == 3:
+                for c in range(d):
+                    for k in range(d):
+                        gck = 0.0
+                        for l in range(d):
+                            gck += inv[k, l] * g[c, l]
+                        out[i, c, k] = coef * gck
+                continue
             s2 = 0.0
             for c in range(d):
                 for k in range(d):

@@ -5,7 +5,9 @@ MPS gradients and Laplacians are not consistent on irregular particles at a fixe
 sinusoidal field on a 2D lattice of spacing 1 (the ideal lattice, or every point moved by a
 uniform random offset of up to ``jitter`` in each direction, fixed seed), and compared with
 the exact derivative at the interior points (at least ``re + 1`` from the edge). The
-number is the relative RMS error ``sqrt(sum |err|^2 / sum |exact|^2)``.
+number is the relative RMS error ``sqrt(sum |err|^2 / sum |exact|^2)``. The Laplacians
+are also measured in the viscous term's gradient-corrected form (``+gc``: each pair less
+its first-order term, Fatehi & Manzari 2011).
 
     python -m mpsimplicit.operators.accuracy          # the Markdown table of docs/operators.md
 """
@@ -17,8 +19,19 @@ from ..neighbors import NeighborList
 from ..weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
 from . import Geometry, gradient, laplacian
 
+
+def acceleration(*args, **kw):
+    """``physics.viscosity.acceleration`` (imported late: physics imports operators)."""
+    from ..physics.viscosity import acceleration as viscous
+
+    return viscous(*args, **kw)
+
 GRADIENT_VARIANTS = ("koshizuka", "corrected", "symmetric")
 LAPLACIAN_VARIANTS = tuple(LAPLACIANS)
+#: the viscous term's gradient-corrected form of each Laplacian kernel
+#: (``physics/viscosity.py``, ``viscous_operator = "gradient_corrected"``), named
+#: ``<kernel>+gc``; the PPE takes the plain kernels only (it needs the symmetric matrix)
+CORRECTED_VARIANTS = tuple(f"{v}+gc" for v in LAPLACIANS)
 RADII = (2.1, 3.0, 4.0, 6.0)
 JITTERS = (0.0, 0.2)
 SIZE = 40            # lattice points per side
@@ -73,10 +86,17 @@ def measure(weight_name: str = "koshizuka") -> list[dict]:
                                      jitter=jitter, re=re,
                                      error=_rel(gr[inner] - grad_exact[inner],
                                                 grad_exact[inner])))
-                for v in LAPLACIAN_VARIANTS:
-                    kind = LAPLACIANS[v][0]
+                for v in LAPLACIAN_VARIANTS + CORRECTED_VARIANTS:
+                    kind = LAPLACIANS[v.removesuffix("+gc")][0]
                     coef, _ = laplacian_coefficient(w, re, 1.0, 2, kind)
-                    lp = laplacian(g, phi, w, c, kind=kind, coef=coef)
+                    if v.endswith("+gc"):
+                        vec = np.stack([phi, np.zeros_like(phi)], axis=1)
+                        lp = np.zeros_like(vec)
+                        acceleration(g, vec, 1.0, w, c, inner, lp, lap_kind=kind,
+                                     lap_coef=coef, operator="gradient_corrected")
+                        lp = lp[:, 0]
+                    else:
+                        lp = laplacian(g, phi, w, c, kind=kind, coef=coef)
                     rows.append(dict(operator="laplacian", variant=v, field=fname,
                                      jitter=jitter, re=re,
                                      error=_rel(lp[inner] - lap_exact[inner],
@@ -91,7 +111,8 @@ def markdown(rows) -> str:
                 f"(Koshizuka weight; jitter in units of l0):", "",
                 "| variant | field | jitter | " + " | ".join(f"re = {r:g} l0" for r in RADII)
                 + " |", "|---|---|---|" + "---|" * len(RADII)]
-        variants = GRADIENT_VARIANTS if op == "gradient" else LAPLACIAN_VARIANTS
+        variants = (GRADIENT_VARIANTS if op == "gradient"
+                    else LAPLACIAN_VARIANTS + CORRECTED_VARIANTS)
         for v in variants:
             for fname in ("quadratic", "sinusoidal"):
                 for jitter in JITTERS:

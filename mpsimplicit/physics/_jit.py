@@ -141,7 +141,8 @@ def wall_planes(x, kind, point, normal, plane, depth):
 
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point, normal,
-                    d_min, mu, variable, log_law, nu_mol, scale, out, wall_u, slip):
+                    d_min, mu, variable, log_law, nu_mol, scale, out, wall_u, slip, period,
+                    grad, surface):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = U - (d_j / d_i) (u_i -
@@ -158,6 +159,17 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
     sum times ``coef`` is multiplied by ``scale`` (the constant viscosity; 1 with
     ``variable``) on the way out. Across a plane with ``slip[k]`` only the normal part of
     ``u_i - U`` is extended (a free-slip wall: no tangential stress).
+
+    With a 3-D ``grad`` (N, d, d), the velocity gradient of each row (the corrected
+    gradient with the same wall extension, ``operators.velocity_gradient``), the sum is
+    the gradient-corrected Laplacian ``sum_j mu_ij K_ij (u_j - u_i - grad u_i . r_ij)``
+    (Fatehi & Manzari 2011), zero for every linear field on any particle cloud: the row
+    also sums the first moment ``sum_j mu_ij K_ij r_ij`` (``r_ij`` over ``period``) and
+    takes ``grad u_i`` times it off, unless ``i`` or a neighbour within the kernel's
+    radius is on the free surface (``surface``): there the support is cut, the gradient
+    of a one-sided fit is biased by the curvature, and the plain pair sum, whose pairs
+    carry nothing through the surface, is kept. Otherwise (a 1-D ``grad``, the rank known
+    when it compiles) the plain pair sum, with nothing added to its loop.
 
     Measured at 43k particles (40k dam break, one process, interleaved, the same bits),
     against the plane search per wall pair and signed rows: 12.3-14.6 -> 9.8-11.2 ms."""
@@ -177,6 +189,12 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
+        m0 = 0.0                       # the first moment (corrected only)
+        m1 = 0.0
+        m2 = 0.0
+        cut = False
+        if grad.ndim == 3:             # the rank, known when it compiles: no test in
+            cut = surface[i]           # the plain sum's loop
         lo = indptr[i]
         hi = indptr[i + 1]
         for q in range(lo, hi):
@@ -194,6 +212,13 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
                 a1 += (u[j, 1] - ui1) * w
                 if m == 3:
                     a2 += (u[j, 2] - ui2) * w
+                if grad.ndim == 3:
+                    e0, e1, e2 = disp_vector(x, i, j, period)
+                    m0 += w * e0
+                    m1 += w * e1
+                    m2 += w * e2
+                    if w > 0.0 and surface[j]:
+                        cut = True
                 continue
             if w < 0.0:
                 continue
@@ -217,6 +242,13 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
                 else:
                     w *= mu[i]
             f = -(1.0 + depth[j] / di) * w
+            if grad.ndim == 3:
+                e0, e1, e2 = disp_vector(x, i, j, period)
+                m0 += w * e0
+                m1 += w * e1
+                m2 += w * e2
+                if surface[j]:
+                    cut = True
             if slip[k]:
                 un = 0.0
                 for a in range(m):
@@ -230,6 +262,15 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
             a1 += f * (ui1 - wall_u[k, 1])
             if m == 3:
                 a2 += f * (ui2 - wall_u[k, 2])
+        if grad.ndim == 3 and not cut:
+            gi = grad[i]
+            if m == 3:
+                a0 -= gi[0, 0] * m0 + gi[0, 1] * m1 + gi[0, 2] * m2
+                a1 -= gi[1, 0] * m0 + gi[1, 1] * m1 + gi[1, 2] * m2
+                a2 -= gi[2, 0] * m0 + gi[2, 1] * m1 + gi[2, 2] * m2
+            else:
+                a0 -= gi[0, 0] * m0 + gi[0, 1] * m1
+                a1 -= gi[1, 0] * m0 + gi[1, 1] * m1
         out[i, 0] = a0 * coef * scale
         out[i, 1] = a1 * coef * scale
         if m == 3:

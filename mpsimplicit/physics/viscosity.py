@@ -43,6 +43,10 @@ WALL_FRICTION = ("laminar", "log_law")
 #: implicit (backward Euler, no viscous limit), or auto (implicit for a non-Newtonian
 #: rheology, whose capped viscosity would otherwise set the step)
 VISCOUS_INTEGRATION = ("auto", "explicit", "implicit")
+#: the viscous Laplacian: the plain pair sum (Koshizuka et al. 1995, with the chosen
+#: kernel), or that sum less the first-order term of each pair, ``grad u_i . r_ij``
+#: (Fatehi & Manzari 2011), exact for linear velocity fields on any particle cloud
+VISCOUS_OPERATORS = ("pair", "gradient_corrected")
 
 
 def wall_mirror(x, kind, walls, wall_velocity: str, d_min: float):
@@ -61,18 +65,24 @@ def wall_mirror(x, kind, walls, wall_velocity: str, d_min: float):
 def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
                  wall_velocity: str = "zero", d_min: float = 0.0, lap_kind: int = 0,
                  lap_coef: float | None = None, wall_friction: str = "laminar",
-                 nu_molecular: float | None = None):
+                 nu_molecular: float | None = None, operator: str = "pair",
+                 surface=None):
     """Write ``nu <lap u>`` into ``out`` for ``rows``. ``walls`` (``PlaneWalls``) and
     ``kind`` are needed for ``wall_velocity = "no_slip"``. ``nu`` is a number, or an (N,)
     array (laminar plus turbulent viscosity) for the variable-coefficient Laplacian
     ``sum_j nu_ij (u_j - u_i) K_ij`` with the harmonic mean ``nu_ij``. ``lap_kind`` and
     ``lap_coef``: the Laplacian variant and its lattice coefficient. ``wall_friction``
     (module docstring) with ``nu_molecular``, the laminar viscosity of the law of the wall
-    (default ``nu``)."""
+    (default ``nu``). ``operator``: one of :data:`VISCOUS_OPERATORS`; the corrected one
+    reads ``surface`` (N,) bool, the free-surface particles (None: none), and keeps the
+    pair sum within its radius of them."""
     n, d = geom.x.shape
     coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
     if wall_friction not in WALL_FRICTION:
         raise ValueError(f"unknown wall_friction {wall_friction!r}; choose {WALL_FRICTION}")
+    if operator not in VISCOUS_OPERATORS:
+        raise ValueError(f"unknown viscous_operator {operator!r}; choose {VISCOUS_OPERATORS}")
+    corrected = operator == "gradient_corrected"
     no_slip = wall_velocity == "no_slip" and walls is not None and walls.point.shape[0]
     log_law = bool(no_slip and wall_friction == "log_law")
     if nu_molecular is None:
@@ -81,19 +91,38 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
         nu = np.full(n, float(nu))
     variable = np.ndim(nu) > 0
     mu = np.asarray(nu, dtype=float) if variable else np.zeros(1)
-    if no_slip:
-        plane = np.empty(n, dtype=np.int64)
-        depth = np.empty(n)
-        _jit.wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
+    if no_slip or corrected:
         rows = np.asarray(rows, dtype=np.uint32)
+        if no_slip:
+            plane = np.empty(n, dtype=np.int64)
+            depth = np.empty(n)
+            _jit.wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
+            point, normal, wall_u, slip = walls.point, walls.normal, walls.velocity, walls.slip
+            mirror = (plane, depth, walls, d_min)
+        else:
+            plane, depth = np.full(n, -1, dtype=np.int64), np.zeros(n)
+            point, normal, wall_u = np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d))
+            slip, mirror = np.zeros(0, dtype=np.bool_), None
+        if corrected:
+            if np.any(slip):
+                raise ConfigError("viscous_operator = 'gradient_corrected' needs no-slip "
+                                  "walls: a free-slip plane mirrors the tangential "
+                                  "velocity, which its gradient does not follow; use "
+                                  "viscous_operator = 'pair'")
+            grad = ops.velocity_gradient(geom, u, weight, c_lap, rows=rows,
+                                         wall_mirror=mirror)
+        else:
+            grad = np.zeros(1)
+        surface = (np.zeros(n, dtype=np.bool_) if surface is None
+                   else np.asarray(surface, dtype=np.bool_))
         kval = geom.pair_scratch()
         pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
                               weight.code, int(lap_kind), kval)
         _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices,
-                             kval, coef, walls.point, walls.normal, float(d_min), mu,
+                             kval, coef, point, normal, float(d_min), mu,
                              variable, log_law, float(nu_molecular),
-                             1.0 if variable else float(nu), out, walls.velocity,
-                             walls.slip)
+                             1.0 if variable else float(nu), out, wall_u, slip,
+                             geom.period, grad, surface)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)
@@ -155,7 +184,8 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
                           body_force, out, wall_velocity: str = "no_slip",
                           d_min: float = 0.0, lap_kind: int = 0,
                           lap_coef: float | None = None, rtol: float = 1e-8,
-                          maxiter: int = 1000, mirror="find", drag=None):
+                          maxiter: int = 1000, mirror="find", drag=None,
+                          operator: str = "pair", surface=None):
     """Backward-Euler viscous step: solve ``u* - dt nu <lap u*> = u + dt f`` for the
     ``rows`` (fluid particles) and write ``(u* - u) / dt`` into ``out`` (so that
     ``u* = u + dt out``, the explicit step's prediction). ``nu``: a number or an (N,)
@@ -170,11 +200,21 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     ``rows``. ``mirror``: :func:`wall_mirror`'s result when the caller has it, so that the
     wall planes are not searched twice a step. ``drag``: (rows,) ``dt D``, an implicit
     drag rate times ``dt`` on the diagonal (porous zones: ``u* (1 + dt D) - dt nu <lap u*>
-    = u + dt f``). Returns the largest iteration count."""
+    = u + dt f``). ``operator = "gradient_corrected"``: the pair sum is implicit and its
+    correction (:func:`acceleration`'s, the first-order term of every pair) is taken at
+    ``u`` and added to ``f``, a deferred correction that keeps the matrix symmetric.
+    Returns the largest iteration count."""
     rows = np.asarray(rows, dtype=np.uint32)
     if walls is not None and np.any(getattr(walls, "slip", ())):
         raise ConfigError("free-slip wall planes need the explicit viscous term: set "
                           "viscous_integration = 'explicit'")
+    if operator != "pair":
+        both = [acceleration(geom, u, nu, weight, c_lap, rows, np.zeros_like(u), kind=kind,
+                             walls=walls, wall_velocity=wall_velocity, d_min=d_min,
+                             lap_kind=lap_kind, lap_coef=lap_coef, operator=op,
+                             surface=surface)[rows]
+                for op in (operator, "pair")]
+        body_force = np.asarray(body_force, dtype=float) + (both[0] - both[1])
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,
                                               d_min=d_min, lap_kind=lap_kind,

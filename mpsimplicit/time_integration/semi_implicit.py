@@ -119,6 +119,20 @@ def number_density(model, rows=None):
     return ops.number_density(model.geometry(), model.weight, model.c_density.re, rows=rows)
 
 
+def viscous_surface(model):
+    """The free-surface particles at the step's start, for the gradient-corrected viscous
+    term (which keeps the pair sum beside them): the PPE's test (``free_surface``) on
+    the current positions, without the buffers' Dirichlet rows; None for the pair sum."""
+    if model.viscous_operator == "pair":
+        return None
+    s = model.state
+    if model.reference is not None:
+        return np.zeros(s.n, dtype=bool)
+    n, count = ops.density_and_count(model.geometry(), model.weight, model.c_density.re)
+    return detect_free_surface(s.kind, n, count, model.c_density.n0, model.c_density.count,
+                               model.beta, model.beta_count)
+
+
 def explicit_acceleration(model, fluid, dt, porous=None):
     """Viscosity plus body force for the fluid particles (N, d); with an implicit viscous
     term, the acceleration of its backward-Euler step of length ``dt``. ``porous``: the
@@ -164,7 +178,9 @@ def explicit_acceleration(model, fluid, dt, porous=None):
                                         model.walls, dt, force, acc,
                                         wall_velocity=model.wall_velocity,
                                         d_min=0.5 * model.l0, lap_kind=model.lap_kind,
-                                        lap_coef=model.lap_coef, mirror=mirror, drag=drag)
+                                        lap_coef=model.lap_coef, mirror=mirror, drag=drag,
+                                        operator=model.viscous_operator,
+                                        surface=viscous_surface(model))
         # handed back as the projection will take it off: damped by the drag
         acc[fluid] += grad if porous is None else c[:, None] * grad
         return acc
@@ -174,7 +190,9 @@ def explicit_acceleration(model, fluid, dt, porous=None):
                                walls=model.walls, wall_velocity=model.wall_velocity,
                                d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                                lap_coef=model.lap_coef, wall_friction=model.wall_friction,
-                               nu_molecular=model.nu if strain is None else None)
+                               nu_molecular=model.nu if strain is None else None,
+                               operator=model.viscous_operator,
+                               surface=viscous_surface(model))
     if porous is None:
         _jit.add_body_force(fluid, acc, model.body_force)
     else:
@@ -196,7 +214,8 @@ def two_fluid_acceleration(model, fluid):
                            walls=model.walls, wall_velocity=model.wall_velocity,
                            d_min=0.5 * model.l0, lap_kind=model.lap_kind,
                            lap_coef=model.lap_coef, wall_friction=model.wall_friction,
-                           nu_molecular=float(model.phases.nu.min()))
+                           nu_molecular=float(model.phases.nu.min()),
+                           operator=model.viscous_operator, surface=viscous_surface(model))
     multiphase.transposed_stress(model.geometry(), model.state.u, mu / model.rho,
                                  props.fraction, model.weight, model.c_gradient, fluid, acc)
     acc[fluid] *= (model.rho / props.rho[fluid])[:, None]
