@@ -1,13 +1,17 @@
 """A laminar film through a recycling inflow and a free outfall (the ``open_channel``
 case): the inflow buffer, its storage and the outfall.
 
-A film 0.02 m deep (``nu = 1e-3 m^2/s``, bed slope 0.1, 0.4 m long) enters with the
+A film 0.02 m deep (``nu = 1e-3 m^2/s``, bed slope 0.1, 0.8 m long) enters with the
 blunt 1/7-law profile (zero at the bed, 0.72 of the surface speed at a tenth of the
 depth) carrying the discharge of Nusselt's film of that depth, ``q = g sin(theta) h^3 /
 (3 nu)``. Downstream it must become Nusselt's film, the half-parabola ``u = (g
-sin(theta) / nu) (h y - y^2 / 2)``, at the same depth; the free end draws the depth down
-over its last few depths. From the inflow's profile everywhere at t = 0 to t = 6 s (two
-flow-throughs), the frames of 3 <= t <= 6 s averaged. At each gauge section (1/4, 1/2
+sin(theta) / nu) (h y - y^2 / 2)``, at the same depth; the free end draws the depth down,
+and being subcritical the film feels that upstream: the drawdown decays over ``h (1 -
+Fr^2) / (3 tan(theta))``, about 0.06 m (the linearised gradually varied flow). So the
+channel is twice the case's default 0.4 m, over which the mid-section would still be
+about 1% low. The case's corrected pressure gradient is used (``cases/open_channel.py``).
+From the inflow's profile everywhere at t = 0 to t = 6 s, the frames of 3 <= t <= 6 s
+averaged. At each gauge section (1/4, 1/2
 and 3/4 of the length): the RRMSE of the along-bed velocity against Nusselt's, the depth
 over his, and the discharge through the section over the inflow's.
 
@@ -34,6 +38,9 @@ from .common import Check, pyplot, run_case
 
 NAME = "open_channel"
 DEPTH = 0.02
+#: twice the case's default length: the outfall's backwater, which decays upstream over
+#: about 0.06 m (3 h), still draws a 0.4 m channel's mid-section down by about 1%
+LENGTH = 0.8
 T_END, T_FROM = 6.0, 3.0
 
 
@@ -45,7 +52,8 @@ def run(out, quick=False, variants=("implicit",)):
         errs = []
         for n in resolutions:
             res, wall, steps = run_case("open_channel", out / f"{variant}_h{n}", variant,
-                                        l0=DEPTH / n, t_end=t_end, output_interval=0.1)
+                                        l0=DEPTH / n, t_end=t_end, output_interval=0.1,
+                                        length=LENGTH)
             m = case.compare(res, t_from=t_from)
             finest = n == resolutions[-1]
             for sec in m["sections"]:
@@ -105,7 +113,7 @@ def _nusselt_inflow(out, variant, n=20, t_end=3.0, t_from=1.5):
     """The film entering as Nusselt's profile (reported)."""
     res, wall, steps = run_case("open_channel", out / f"{variant}_parabolic_h{n}", variant,
                                 l0=DEPTH / n, t_end=t_end, output_interval=0.1,
-                                inflow_profile="parabolic")
+                                inflow_profile="parabolic", length=LENGTH)
     m = case.compare(res, t_from=t_from)
     checks = []
     for sec in m["sections"]:

@@ -16,6 +16,14 @@ and discharge at the gauge sections against it. The film is subcritical (Froude 
 0.3): its depth is set from downstream, so an inflow depth other than Nusselt's does not
 relax to his within the channel.
 
+The case takes the corrected pressure gradient (``gradient = "corrected"``, seed Eq.
+6.15) by default. The film's particles leave their lattice where the 1/7-law inflow
+meets the bed, and on them Koshizuka & Oka's minimum-pressure gradient made the film 4-5%
+too deep at h/l0 = 20, deeper than Nusselt's where the outfall's backwater draws it
+down; the corrected gradient, exact for the hydrostatic (linear) pressure on any
+particle cloud, gives the depth to 0.5% (docs/validation-findings.md, item 8).
+``--set gradient=koshizuka`` (or ``scheme=standard``) restores the package default.
+
 A level outlet (``outlet_depth > 0``, ``boundaries/outlet.py``) holds a tailwater level at
 the end instead of the free outfall. The seed's Ch. 4 channel (3.6 m, 0.242 m deep at
 0.206 m/s, water) is ``--set length=3.6 --set inflow_depth=0.242 --set
@@ -64,7 +72,7 @@ PARAMETERS = [
       "sections compared by compare(), as fractions of the length"),
 ]
 DEFAULTS = {"l0": 0.002, "nu": 1.0e-3, "viscous_integration": "implicit",
-            "t_end": 6.0, "output_interval": 0.1}
+            "gradient": "corrected", "t_end": 6.0, "output_interval": 0.1}
 
 
 def _angle(config) -> float:
