@@ -1,4 +1,4 @@
-"""Open-channel flow fed by a recycling inflow, ending in a free outfall or a level outlet (the seed, Ch. 4); a laminar film by default, a minute.
+"""Open-channel flow fed by a recycling inflow, ending in a free outfall or a level outlet (the seed, Ch. 4); a laminar film by default, about 80 s.
 
 A straight channel ``length`` long on a bed slope ``slope``; coordinates follow the bed (x
 along it from the inlet section, y normal to it), gravity tilted. Water enters through
