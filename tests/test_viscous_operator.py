@@ -60,6 +60,27 @@ def test_corrected_viscous_term_vanishes_for_linear_fields_on_a_jittered_cloud(d
     assert np.abs(grad - A).max() < 1e-10 * scale
 
 
+def test_corrected_viscous_term_is_the_same_across_a_periodic_seam():
+    """A periodic cloud and the same cloud moved by half its period (each particle with
+    its velocity, which varies along the periodic axis): the pairs across the seam are
+    taken at their wrapped displacement, so every particle gets the same corrected term
+    (the first moment would otherwise be off by the period there)."""
+    x, g, w, c, rows = _cloud(2, 0.15, period=1.0)
+    k = 2 * np.pi / SIZE
+    u = np.stack([np.sin(k * x[:, 0]) + 0.5 * x[:, 1], 0.3 * np.cos(k * x[:, 0])], axis=1)
+    moved = x.copy()
+    moved[:, 0] = (moved[:, 0] + 0.5 * SIZE) % SIZE
+    nl = NeighborList(4.0, 0.0, np.array([SIZE, 0.0]))
+    nl.build(moved)
+    g2 = Geometry.of(moved, nl)
+    seam = rows[np.minimum(x[rows, 0], SIZE - x[rows, 0]) < 4.0]
+    assert seam.size
+    a = _acc(g, u, w, c, rows, "gradient_corrected")
+    b = _acc(g2, u, w, c, rows, "gradient_corrected")
+    assert np.allclose(a, b, rtol=1e-9, atol=1e-12)
+    assert np.abs(a - _acc(g, u, w, c, rows, "pair")).max() > 1e-3
+
+
 def test_corrected_viscous_term_of_a_shear_flow_on_a_jittered_cloud():
     """The shear profile of a film 20 spacings deep, ``u = 20 y - y^2 / 2`` (Laplacian
     -1), on a lattice jittered by up to 0.1 spacing: the pair sum's error is the gradient

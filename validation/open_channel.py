@@ -7,13 +7,13 @@ depth) carrying the discharge of Nusselt's film of that depth, ``q = g sin(theta
 (3 nu)``. Downstream it must become Nusselt's film, the half-parabola ``u = (g
 sin(theta) / nu) (h y - y^2 / 2)``, at the same depth; the free end draws the depth down,
 and being subcritical the film feels that upstream: the drawdown decays over ``h (1 -
-Fr^2) / (3 tan(theta))``, about 0.06 m (the linearised gradually varied flow). So the
+1.2 Fr^2) / (3 tan(theta))``, about 0.06 m (the linearised gradually varied flow). So the
 channel is twice the case's default 0.4 m, over which the mid-section would still be
 about 1% low. The case's corrected pressure gradient is used (``cases/open_channel.py``).
 From the inflow's profile everywhere at t = 0 to t = 6 s, the frames of 3 <= t <= 6 s
-averaged. At each gauge section (1/4, 1/2
-and 3/4 of the length): the RRMSE of the along-bed velocity against Nusselt's, the depth
-over his, and the discharge through the section over the inflow's.
+averaged. At each gauge section (1/4, 1/2 and 3/4 of the length): the RRMSE of the
+along-bed velocity against Nusselt's, the depth over his, and the discharge through the
+section over the inflow's.
 
 At h/l0 = 10 and 20. Asserted at mid-channel at h/l0 = 20 (thresholds set before the
 runs): the velocity RRMSE <= 0.03, the depth and the discharge within 2%, and the RRMSE
