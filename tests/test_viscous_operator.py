@@ -93,6 +93,11 @@ def test_corrected_viscous_term_of_a_shear_flow_on_a_jittered_cloud():
            for op in ("pair", "gradient_corrected")}
     assert rms["gradient_corrected"] < 0.015
     assert rms["pair"] > 0.1
+    # the implicit step's deferred part: the correction alone
+    corr = _acc(g, u, w, c, rows, "gradient_corrected", correction_only=True)
+    diff = _acc(g, u, w, c, rows, "gradient_corrected") - _acc(g, u, w, c, rows, "pair")
+    assert np.allclose(corr, diff, rtol=0, atol=1e-9)
+    assert np.abs(corr).max() > 0.1
 
 
 def test_corrected_viscous_term_through_no_slip_walls():

@@ -142,7 +142,7 @@ def wall_planes(x, kind, point, normal, plane, depth):
 @njit(cache=True, parallel=True)
 def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point, normal,
                     d_min, mu, variable, log_law, nu_mol, scale, out, wall_u, slip, period,
-                    grad, surface):
+                    grad, surface, correction_only):
     """``coef sum_j mu_ij (u_j - u_i) K_ij`` with the wall velocity of Morris, Fox & Zhu
     (1997): a wall or dummy particle ``j`` at depth ``d_j`` behind its plane is given, for
     fluid particle ``i`` at distance ``d_i`` in front of it, ``u_j = U - (d_j / d_i) (u_i -
@@ -168,8 +168,10 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
     takes ``grad u_i`` times it off, unless ``i`` or a neighbour within the kernel's
     radius is on the free surface (``surface``): there the support is cut, the gradient
     of a one-sided fit is biased by the curvature, and the plain pair sum, whose pairs
-    carry nothing through the surface, is kept. Otherwise (a 1-D ``grad``, the rank known
-    when it compiles) the plain pair sum, with nothing added to its loop.
+    carry nothing through the surface, is kept. ``correction_only`` writes the correction
+    alone, ``-coef grad u_i . sum_j mu_ij K_ij r_ij`` (the implicit step's deferred part).
+    Otherwise (a 1-D ``grad``, the rank known when it compiles) the plain pair sum, with
+    nothing added to its loop.
 
     Measured at 43k particles (40k dam break, one process, interleaved, the same bits),
     against the plane search per wall pair and signed rows: 12.3-14.6 -> 9.8-11.2 ms."""
@@ -262,15 +264,20 @@ def viscous_no_slip(rows, x, u, plane, depth, indptr, indices, kval, coef, point
             a1 += f * (ui1 - wall_u[k, 1])
             if m == 3:
                 a2 += f * (ui2 - wall_u[k, 2])
-        if grad.ndim == 3 and not cut:
-            gi = grad[i]
-            if m == 3:
-                a0 -= gi[0, 0] * m0 + gi[0, 1] * m1 + gi[0, 2] * m2
-                a1 -= gi[1, 0] * m0 + gi[1, 1] * m1 + gi[1, 2] * m2
-                a2 -= gi[2, 0] * m0 + gi[2, 1] * m1 + gi[2, 2] * m2
-            else:
-                a0 -= gi[0, 0] * m0 + gi[0, 1] * m1
-                a1 -= gi[1, 0] * m0 + gi[1, 1] * m1
+        if grad.ndim == 3:
+            if correction_only:
+                a0 = 0.0
+                a1 = 0.0
+                a2 = 0.0
+            if not cut:
+                gi = grad[i]
+                if m == 3:
+                    a0 -= gi[0, 0] * m0 + gi[0, 1] * m1 + gi[0, 2] * m2
+                    a1 -= gi[1, 0] * m0 + gi[1, 1] * m1 + gi[1, 2] * m2
+                    a2 -= gi[2, 0] * m0 + gi[2, 1] * m1 + gi[2, 2] * m2
+                else:
+                    a0 -= gi[0, 0] * m0 + gi[0, 1] * m1
+                    a1 -= gi[1, 0] * m0 + gi[1, 1] * m1
         out[i, 0] = a0 * coef * scale
         out[i, 1] = a1 * coef * scale
         if m == 3:

@@ -66,7 +66,7 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
                  wall_velocity: str = "zero", d_min: float = 0.0, lap_kind: int = 0,
                  lap_coef: float | None = None, wall_friction: str = "laminar",
                  nu_molecular: float | None = None, operator: str = "pair",
-                 surface=None):
+                 surface=None, correction_only: bool = False):
     """Write ``nu <lap u>`` into ``out`` for ``rows``. ``walls`` (``PlaneWalls``) and
     ``kind`` are needed for ``wall_velocity = "no_slip"``. ``nu`` is a number, or an (N,)
     array (laminar plus turbulent viscosity) for the variable-coefficient Laplacian
@@ -75,7 +75,8 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
     (module docstring) with ``nu_molecular``, the laminar viscosity of the law of the wall
     (default ``nu``). ``operator``: one of :data:`VISCOUS_OPERATORS`; the corrected one
     reads ``surface`` (N,) bool, the free-surface particles (None: none), and keeps the
-    pair sum within its radius of them."""
+    pair sum within its radius of them; with ``correction_only`` it writes its correction
+    alone (the corrected term less the pair sum)."""
     n, d = geom.x.shape
     coef = 2.0 * d / (c_lap.lam * c_lap.n0) if lap_coef is None else float(lap_coef)
     if wall_friction not in WALL_FRICTION:
@@ -122,7 +123,7 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
                              kval, coef, point, normal, float(d_min), mu,
                              variable, log_law, float(nu_molecular),
                              1.0 if variable else float(nu), out, wall_u, slip,
-                             geom.period, grad, surface)
+                             geom.period, grad, surface, bool(correction_only))
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)
@@ -209,12 +210,11 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
         raise ConfigError("free-slip wall planes need the explicit viscous term: set "
                           "viscous_integration = 'explicit'")
     if operator != "pair":
-        both = [acceleration(geom, u, nu, weight, c_lap, rows, np.zeros_like(u), kind=kind,
-                             walls=walls, wall_velocity=wall_velocity, d_min=d_min,
-                             lap_kind=lap_kind, lap_coef=lap_coef, operator=op,
-                             surface=surface)[rows]
-                for op in (operator, "pair")]
-        body_force = np.asarray(body_force, dtype=float) + (both[0] - both[1])
+        corr = acceleration(geom, u, nu, weight, c_lap, rows, np.zeros_like(u), kind=kind,
+                            walls=walls, wall_velocity=wall_velocity, d_min=d_min,
+                            lap_kind=lap_kind, lap_coef=lap_coef, operator=operator,
+                            surface=surface, correction_only=True)[rows]
+        body_force = np.asarray(body_force, dtype=float) + corr
     start, cols, vals, rhs = _implicit_arrays(geom, u, nu, weight, c_lap, rows, kind, walls,
                                               dt, body_force, wall_velocity=wall_velocity,
                                               d_min=d_min, lap_kind=lap_kind,
