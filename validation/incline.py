@@ -13,6 +13,8 @@ At L/l0 = 10, 20, 40 (``l0`` over the depth). Metric: the RRMSE of the along-bed
 averaged over the frames of the steady state (0.5 <= t <= 1.5 s), and the mean velocity
 over the exact one's. The threshold (0.02 at the finest resolution, as for the channel)
 is asserted for the Bingham layer; the Mohr-Coulomb layer is reported (see the findings).
+The runs take the case's default, the corrected pressure gradient; with Koshizuka & Oka's
+the Bingham layer ran 1.7% fast at every resolution (docs/validation-findings.md, item 5).
 
 Implicit only: the weakly compressible model's acoustic limit (c0 = 10 x sqrt(g h)) takes
 this slow flow in some 40,000 steps at L/40 where the implicit one takes 1,500, so the
@@ -56,7 +58,8 @@ def run(out, quick=False, variants=("implicit",)):
                 errs.append(float(np.mean(e)))
                 finest = n == resolutions[-1]
                 asserted = fluid == "bingham" and finest and variant == "implicit"
-                thr = (0.03 if quick else 0.02) if fluid == "bingham" and finest else None
+                # quick guard: 0.0063 measured (0.016 with the minimum-pressure gradient)
+                thr = (0.01 if quick else 0.02) if fluid == "bingham" and finest else None
                 label = f"{fluid}, L/l0 = {n}, {T_FROM:g} <= t <= {t_end:g} s"
                 checks.append(Check(NAME, variant, label, "rrmse_u", errs[-1], thr, asserted))
                 checks.append(Check(NAME, variant, label, "mean_u_over_exact",
@@ -66,11 +69,12 @@ def run(out, quick=False, variants=("implicit",)):
                 f = fr.kind == FLUID
                 curves[(variant, fluid, n)] = (fr.x[f, 1], fr.u[f, 0], res.config)
             falls = all(b < a for a, b in zip(errs, errs[1:]))
-            # asserted in the full suite only: over 0.5-1 s the quick runs' errors at L/10
-            # and L/20 lie within their time fluctuation of each other (0.0165 / 0.0160)
+            # asserted for the Bingham layer in the quick suite too: its runs give 0.0149 /
+            # 0.0063 at L/10 / L/20 over 0.5-1 s (with the minimum-pressure gradient they
+            # lay within their time fluctuation of each other, 0.0165 / 0.0160)
             checks.append(Check(NAME, variant, f"{fluid}, L/l0 = {resolutions}",
                                 "error_falls_with_resolution", 0.0 if falls else 1.0, 0.5,
-                                variant == "implicit" and fluid == "bingham" and not quick))
+                                variant == "implicit" and fluid == "bingham"))
     _plot(out, curves, resolutions)
     return checks
 

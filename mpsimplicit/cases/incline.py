@@ -6,6 +6,14 @@ gravity tilted. The default fluid is a Bingham mud (k = 10 Pa s, tau_y = 20 Pa, 
 viscous step): from rest it reaches its plug flow in about 0.3 s; 1 s of flow at the
 default l0 = depth/20 runs in seconds. ``compare()`` returns the velocity profile against
 the exact Herschel-Bulkley (with Mohr-Coulomb yield) solution, ``inclined_layer``.
+
+The case takes the corrected pressure gradient (``gradient = "corrected"``, seed Eq.
+6.15), as the open channel does. With Koshizuka & Oka's minimum-pressure gradient the
+Bingham layer ran 1.7% fast at depth/l0 = 20 and 40 alike (velocity RRMSE 0.018 / 0.017),
+a bias that did not fall with resolution; with the corrected one, exact for the
+hydrostatic (linear) pressure on disordered particles, it is 0.007 / 0.005
+(docs/validation-findings.md, item 5). ``--set gradient=koshizuka`` (or
+``scheme=standard``) restores the package default.
 """
 from __future__ import annotations
 
@@ -25,7 +33,7 @@ PARAMETERS = [
 ]
 DEFAULTS = {"l0": 0.05 / 20, "t_end": 1.0, "output_interval": 0.05,
             "rheology": "herschel_bulkley", "hb_consistency": 10.0, "hb_index": 1.0,
-            "yield_stress": 20.0, "viscosity_max": 1000.0}
+            "yield_stress": 20.0, "viscosity_max": 1000.0, "gradient": "corrected"}
 
 
 def _gravity(angle):
