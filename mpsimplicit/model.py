@@ -102,6 +102,13 @@ class Model:
                                   f"estimated maximum velocity {velocity_scale:.3g} m/s: need "
                                   f"c0 >= that (10x is usual; sound_speed_factor >= 1)")
         self.velocity_scale = velocity_scale
+        self.surface_pressure = cfg["surface_pressure"]
+        self.surface_values = None       # the step's (rows, (N,) values) of that choice
+        if self.surface_pressure != "zero" and self.pressure_model != "implicit":
+            raise ConfigError(f"surface_pressure = {self.surface_pressure!r} sets the PPE's "
+                              "Dirichlet values and needs pressure = 'implicit'; the weakly "
+                              "compressible model takes its surface pressure from the "
+                              "equation of state")
         self.source = cfg["source"]
         self.source_gamma = cfg["source_gamma"]
         self.source_needs_old_density = (self.source in ("tanaka_masunaga", "khayyer_gotoh")

@@ -279,6 +279,12 @@ SOLVER = [
     P("beta_count", "float", 0.85, "-",
       "auxiliary test: surface only if neighbour count < beta_count N0", 0.0, 1.0,
       low_open=True),
+    P("surface_pressure", "str", "zero", "-",
+      "Dirichlet pressure of the free-surface particles (implicit): zero, or hydrostatic "
+      "(the hydrostatic pressure of the half spacing above them, rho l0/2 max(0, -f.n): "
+      "the zero of p then lies at the surface, not half a spacing below it; for surfaces "
+      "in hydrostatic balance, not for spray; docs/method.md)",
+      choices=("zero", "hydrostatic")),
     P("compressibility", "float", 0.0, "1/Pa",
       "artificial compressibility alpha of Ikeda et al. (2001) in the PPE", 0.0),
     P("cg_rtol", "float", 1.0e-8, "-", "CG relative tolerance: ||r|| <= max(rtol ||b||, atol)",

@@ -12,9 +12,12 @@ each against the exact steady Herschel-Bulkley profile (``inclined_layer``):
 At L/l0 = 10, 20, 40 (``l0`` over the depth). Metric: the RRMSE of the along-bed velocity,
 averaged over the frames of the steady state (0.5 <= t <= 1.5 s), and the mean velocity
 over the exact one's. The threshold (0.02 at the finest resolution, as for the channel)
-is asserted for the Bingham layer; the Mohr-Coulomb layer is reported (see the findings).
-The runs take the case's default, the corrected pressure gradient; with Koshizuka & Oka's
-the Bingham layer ran 1.7% fast at every resolution (docs/validation-findings.md, item 5).
+is asserted for both layers (the Mohr-Coulomb layer was reported only until its pressure
+level was fixed, 2026-12-19).
+The runs take the case's defaults: the corrected pressure gradient (with Koshizuka & Oka's
+the Bingham layer ran 1.7% fast at every resolution) and the hydrostatic surface pressure
+(with ``p = 0`` on the surface particles the Mohr-Coulomb yield read a pressure short by
+``rho g cos(theta) l0 / 2`` and ran 3-12% fast); docs/validation-findings.md, item 5.
 
 Implicit only: the weakly compressible model's acoustic limit (c0 = 10 x sqrt(g h)) takes
 this slow flow in some 40,000 steps at L/40 where the implicit one takes 1,500, so the
@@ -57,9 +60,10 @@ def run(out, quick=False, variants=("implicit",)):
                     ratio.append(u.mean() / ref.mean())
                 errs.append(float(np.mean(e)))
                 finest = n == resolutions[-1]
-                asserted = fluid == "bingham" and finest and variant == "implicit"
-                # quick guard: 0.0063 measured (0.016 with the minimum-pressure gradient)
-                thr = (0.01 if quick else 0.02) if fluid == "bingham" and finest else None
+                asserted = finest and variant == "implicit"
+                # quick guards: Bingham 0.0063, Mohr-Coulomb 0.0067 measured (0.016 and
+                # 0.021 with the minimum-pressure gradient and p = 0 on the surface)
+                thr = (0.01 if quick else 0.02) if finest else None
                 label = f"{fluid}, L/l0 = {n}, {T_FROM:g} <= t <= {t_end:g} s"
                 checks.append(Check(NAME, variant, label, "rrmse_u", errs[-1], thr, asserted))
                 checks.append(Check(NAME, variant, label, "mean_u_over_exact",
@@ -69,12 +73,13 @@ def run(out, quick=False, variants=("implicit",)):
                 f = fr.kind == FLUID
                 curves[(variant, fluid, n)] = (fr.x[f, 1], fr.u[f, 0], res.config)
             falls = all(b < a for a, b in zip(errs, errs[1:]))
-            # asserted for the Bingham layer in the quick suite too: its runs give 0.0149 /
-            # 0.0063 at L/10 / L/20 over 0.5-1 s (with the minimum-pressure gradient they
-            # lay within their time fluctuation of each other, 0.0165 / 0.0160)
+            # asserted in the quick suite too: its runs give 0.0149 / 0.0063 (Bingham) and
+            # 0.0218 / 0.0067 (Mohr-Coulomb) at L/10 / L/20 over 0.5-1 s (with the
+            # minimum-pressure gradient the Bingham errors lay within their time
+            # fluctuation of each other, 0.0165 / 0.0160)
             checks.append(Check(NAME, variant, f"{fluid}, L/l0 = {resolutions}",
                                 "error_falls_with_resolution", 0.0 if falls else 1.0, 0.5,
-                                variant == "implicit" and fluid == "bingham"))
+                                variant == "implicit"))
     _plot(out, curves, resolutions)
     return checks
 

@@ -14,6 +14,13 @@ a bias that did not fall with resolution; with the corrected one, exact for the
 hydrostatic (linear) pressure on disordered particles, it is 0.007 / 0.005
 (docs/validation-findings.md, item 5). ``--set gradient=koshizuka`` (or
 ``scheme=standard``) restores the package default.
+
+The surface particles hold the hydrostatic pressure of the half spacing above them
+(``surface_pressure = "hydrostatic"``) rather than zero. With ``p = 0`` on them the zero
+of the pressure lay half a spacing below the surface, and the Mohr-Coulomb yield, which
+reads the pressure, ran the layer 11.5 / 6.3 / 3.0% fast at depth/l0 = 10 / 20 / 40; with
+the hydrostatic value the error is 0.023 / 0.011 / 0.0076 (the Bingham layer, whose yield
+does not read the pressure, is the same to four digits).
 """
 from __future__ import annotations
 
@@ -33,7 +40,8 @@ PARAMETERS = [
 ]
 DEFAULTS = {"l0": 0.05 / 20, "t_end": 1.0, "output_interval": 0.05,
             "rheology": "herschel_bulkley", "hb_consistency": 10.0, "hb_index": 1.0,
-            "yield_stress": 20.0, "viscosity_max": 1000.0, "gradient": "corrected"}
+            "yield_stress": 20.0, "viscosity_max": 1000.0, "gradient": "corrected",
+            "surface_pressure": "hydrostatic"}
 
 
 def _gravity(angle):

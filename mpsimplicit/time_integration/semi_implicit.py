@@ -21,7 +21,7 @@ from ..particles import DUMMY, FLUID
 from ..physics import (collision, multiphase, rheology, shifting, surface_tension,
                        turbulence, viscosity)
 from ..pressure.implicit import (SOURCES, SourceInputs, Truncation, assemble,
-                                detect_free_surface)
+                                detect_free_surface, hydrostatic_surface_values)
 from ..pressure.implicit.solver import SolveResult
 from ..pressure.weakly_compressible import tait
 from . import _jit
@@ -297,6 +297,18 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
     truncate = model.c_amg is not None and model.amg_matrix == "truncated"
     ratio = None if model.props is None else model.props.rho / model.rho
     known = model.buffer_pressure(surface) if model.buffers else None
+    model.surface_values = None
+    if model.surface_pressure == "hydrostatic" and model.reference is None:
+        # the surface particles' Dirichlet values (a buffer's own pressures win there)
+        rho = model.rho if model.props is None else model.props.rho
+        vals = hydrostatic_surface_values(s.x, model.neighbors.indptr,
+                                          model.neighbors.indices, model.period, surface,
+                                          model.c_density.re, model.body_force,
+                                          0.5 * model.l0, rho)
+        if known is not None:
+            vals = np.where(model.buffer_mask(), known, vals)
+        known = vals
+        model.surface_values = (np.flatnonzero(surface & (vals > 0.0)), vals)
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace,
@@ -339,6 +351,9 @@ def solve_pressure(model, system, b):
     s.p[:] = 0.0
     # negative pressures are clipped at a free surface's level, kept in a filled domain
     s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
+    if model.surface_values is not None:     # the surface particles hold their values
+        rows, vals = model.surface_values
+        s.p[rows] = vals[rows]
     if model.buffers:
         model.hold_buffer_pressures()
     copy_dummy_pressure(s)
