@@ -19,8 +19,8 @@ The surface particles hold the hydrostatic pressure of the half spacing above th
 (``surface_pressure = "hydrostatic"``) rather than zero. With ``p = 0`` on them the zero
 of the pressure lay half a spacing below the surface, and the Mohr-Coulomb yield, which
 reads the pressure, ran the layer 11.5 / 6.3 / 3.0% fast at depth/l0 = 10 / 20 / 40; with
-the hydrostatic value the error is 0.023 / 0.011 / 0.0076 (the Bingham layer, whose yield
-does not read the pressure, is the same to four digits).
+the hydrostatic value its RRMSE is 0.024 / 0.011 / 0.0089 (the Bingham layer, whose yield
+does not read the pressure, moves by 0.0001).
 """
 from __future__ import annotations
 
