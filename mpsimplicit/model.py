@@ -103,7 +103,7 @@ class Model:
                                   f"c0 >= that (10x is usual; sound_speed_factor >= 1)")
         self.velocity_scale = velocity_scale
         self.surface_pressure = cfg["surface_pressure"]
-        self.surface_values = None       # the step's (rows, (N,) values) of that choice
+        self.surface_values = None       # the step's (N,) Dirichlet values of that choice
         if self.surface_pressure != "zero" and self.pressure_model != "implicit":
             raise ConfigError(f"surface_pressure = {self.surface_pressure!r} sets the PPE's "
                               "Dirichlet values and needs pressure = 'implicit'; the weakly "

@@ -307,8 +307,7 @@ def pressure_system(model, n_star, n_old, surface, dt, div_u=None):
                                           0.5 * model.l0, rho)
         if known is not None:
             vals = np.where(model.buffer_mask(), known, vals)
-        known = vals
-        model.surface_values = (np.flatnonzero(surface & (vals > 0.0)), vals)
+        known = model.surface_values = vals
     system = assemble(s.x, model.neighbors, s.kind, surface, model.weight, model.c_laplacian,
                       shift, kind_lap=model.lap_kind, coef=model.lap_coef,
                       workspace=model.workspace,
@@ -352,8 +351,8 @@ def solve_pressure(model, system, b):
     # negative pressures are clipped at a free surface's level, kept in a filled domain
     s.p[system.rows] = p if model.reference is not None else np.maximum(p, 0.0)
     if model.surface_values is not None:     # the surface particles hold their values
-        rows, vals = model.surface_values
-        s.p[rows] = vals[rows]
+        held = model.surface_values > 0.0
+        s.p[held] = model.surface_values[held]
     if model.buffers:
         model.hold_buffer_pressures()
     copy_dummy_pressure(s)

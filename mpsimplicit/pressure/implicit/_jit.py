@@ -135,10 +135,10 @@ def dirichlet_rhs(rows, indptr, indices, kval, coef, known, out):
 def hydrostatic_surface_values(rows, x, indptr, indices, period, re, force, depth, rho, out):
     """``out[r]`` for surface particle ``i = rows[r]``: the hydrostatic pressure
     ``rho[i] depth max(0, -f . n_i)`` of a layer ``depth`` thick above it, ``f`` the body
-    force per unit mass and ``n_i`` the unit outward normal, minus the sum of the unit
+    force per unit mass (three components, the third 0 in 2D) and ``n_i`` the unit
+    outward normal, minus the sum of the unit
     vectors to its neighbours within ``re`` (every kind: walls support a particle as
     fluid does). Zero where those vectors cancel (no side is open)."""
-    d = x.shape[1]
     re2 = re * re
     for r in prange(rows.size):
         i = rows[r]
@@ -157,5 +157,5 @@ def hydrostatic_surface_values(rows, x, indptr, indices, period, re, force, dept
         if mag < 1e-9:
             out[r] = 0.0
             continue
-        fn = -(force[0] * s0 + force[1] * s1 + (force[2] * s2 if d == 3 else 0.0)) / mag
+        fn = -(force[0] * s0 + force[1] * s1 + force[2] * s2) / mag    # f . n (s2 = 0 in 2D)
         out[r] = rho[i] * depth * max(0.0, -fn)

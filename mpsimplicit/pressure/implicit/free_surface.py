@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...particles import DUMMY
+from . import _jit
 
 
 def detect(kind, n_star, count, n0: float, count0: int, beta: float, beta_count: float):
@@ -37,8 +38,6 @@ def hydrostatic_surface_values(x, indptr, indices, period, surface, re: float, f
     balance (films, channels, tanks, slow flows), not where it is in free fall (jets,
     spray), whose true surface gradient is smaller. ``n_i`` is minus the sum of the unit
     vectors to the neighbours within ``re``."""
-    from . import _jit
-
     rows = np.flatnonzero(surface).astype(np.int64)
     vals = np.zeros(rows.size)
     f = np.zeros(3)
