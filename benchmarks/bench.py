@@ -58,6 +58,11 @@ CASES = {
 DEFAULT_CASES = ("dam-break-10k", "dam-break-40k", "dam-break-160k")
 
 
+def _amg_builds(model) -> int:
+    """AMG hierarchies built so far (0 for a pressure model without a linear solver)."""
+    return 0 if model.solver is None else model.solver.rebuilds
+
+
 def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
     n = model.state.n
     return {
@@ -68,7 +73,7 @@ def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
         "wall_s_per_simulated_s": wall / simulated,
         "phases_s": dict(sorted(model.timers.items())),
         "cg_iterations_per_step": sum(its) / max(len(its), 1),
-        "cg_rtol": model.solver.rtol,
+        "cg_rtol": None if model.solver is None else model.solver.rtol,
         "amg_builds": amg, "neighbor_builds": builds,
         "first_step_s_incl_compile": first,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -93,7 +98,7 @@ def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None,
     for _ in range(warmup - 1):
         model.step(model.time_step())
     model.timers.clear()
-    builds0, amg0 = model.neighbors.builds, model.solver.rebuilds
+    builds0, amg0 = model.neighbors.builds, _amg_builds(model)
     its = []
     simulated = 0.0
     t0 = time.perf_counter()
@@ -104,7 +109,7 @@ def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None,
         its.append(info.solve.iterations)
     wall = time.perf_counter() - t0
     return _row(name, variant, model, steps, wall, simulated, its,
-                model.neighbors.builds - builds0, model.solver.rebuilds - amg0, first)
+                model.neighbors.builds - builds0, _amg_builds(model) - amg0, first)
 
 
 def run_to(name: str, variant: str, t_end: float, overrides=None) -> dict:
@@ -131,7 +136,7 @@ def run_to(name: str, variant: str, t_end: float, overrides=None) -> dict:
         wall = time.perf_counter() - t0
         its = [h.solve.iterations for h in sim.history]
         row = _row(name, variant, model, sim.steps, wall, sim.time, its,
-                   model.neighbors.builds, model.solver.rebuilds, first)
+                   model.neighbors.builds, _amg_builds(model), first)
         row["time_to_solution_s"] = t_end
         row["unconverged_solves"] = sim.unconverged
         row.update(accuracy(case, mpsimplicit.read(path)))

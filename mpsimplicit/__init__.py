@@ -9,8 +9,6 @@ Three layers of API:
 """
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
 import os
 
 # BLAS threads that busy-wait after a dot product steal both cores from the Numba loops
@@ -21,18 +19,21 @@ os.environ.setdefault("MKL_NUM_THREADS", "1")
 
 from pathlib import Path  # noqa: E402
 
+from . import cases  # noqa: E402
+from ._version import __version__  # noqa: E402
+from .boundaries import Boundaries  # noqa: E402
+from .errors import BlowUpError  # noqa: E402
 from .io import read  # noqa: E402
-from .model import BlowUpError, Boundary, Model
-from .parameters import ConfigError
-from .simulation import Simulation
+from .model import Model  # noqa: E402
+from .options import Options  # noqa: E402
+from .parameters import ConfigError  # noqa: E402
+from .simulation import Simulation  # noqa: E402
 
 
 def run(case: str, out=None, progress: bool = False, **overrides):
     """Build case ``case`` with parameter ``overrides``, run it and return the
     :class:`~mpsimplicit.io.Results` (or the finished :class:`Simulation` when ``out`` is
     None). Output goes to ``out/<case>.h5``."""
-    from . import cases
-
     model, config = cases.build(case, **overrides)
     path = None if out is None else Path(out) / f"{case}.h5"
     sim = Simulation(model, config["t_end"], config["output_interval"], path=path, case=case,
@@ -40,5 +41,5 @@ def run(case: str, out=None, progress: bool = False, **overrides):
     return sim if path is None else read(path)
 
 
-__all__ = ["run", "read", "Model", "Boundary", "Simulation", "BlowUpError", "ConfigError",
-           "__version__"]
+__all__ = ["run", "read", "Model", "Boundaries", "Options", "Simulation", "BlowUpError",
+           "ConfigError", "__version__"]

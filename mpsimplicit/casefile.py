@@ -26,7 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .parameters import GROUPS, SOLVER, ConfigError, table
+from .cases import derived as derived_values, get_case, summary
+from .options import PRESETS, SOLVER
+from .parameters import GROUPS, ConfigError, table
 
 
 def load(path) -> tuple[str, dict]:
@@ -43,8 +45,6 @@ def load(path) -> tuple[str, dict]:
 
 def loads(text: str, source: str = "<case file>") -> tuple[str, dict]:
     """Parse case-file text; see :func:`load`."""
-    from .cases import get_case
-
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
@@ -102,21 +102,21 @@ def _toml_value(v) -> str:
 
 def template(name: str) -> str:
     """A commented case file holding every parameter of case ``name`` at its default."""
-    from .cases import get_case, summary
-
     case = get_case(name)
     defaults = {p.name: p.default for p in SOLVER + case.PARAMETERS}
     defaults.update(case.DEFAULTS)
+    # what the geometry sets (a slope's gravity) is shown at its value, commented out
+    derived = derived_values(name)
+    defaults.update(derived)
     groups: dict = {g: [] for g in GROUPS}
     for p in case.PARAMETERS + SOLVER:
-        groups[p.group or "geometry"].append(p)
-    from .parameters import PRESETS
-
+        groups[p.group].append(p)
     preset_keys = set().union(*PRESETS.values())
     lines = [f"# mpsimplicit case file: {summary(name)}",
              "# Every parameter is shown at its default; delete the ones you do not change.",
              "# Keys commented out below are filled by `scheme` (a preset) unless you give "
-             "them.",
+             "them,",
+             "# or set by the case from its geometry (leave those out).",
              "# Units are SI; radii are multiples of l0. Run with `mpsimplicit run FILE`.",
              "", f'case = "{name}"']
     for g, params in groups.items():
@@ -126,5 +126,6 @@ def template(name: str) -> str:
         for p in params:
             lines.append(f"# {p.meaning} [{p.unit}]; {p.allowed()}")
             line = f"{p.name} = {_toml_value(defaults[p.name])}"
-            lines.append(f"# {line}" if p.name in preset_keys else line)
+            lines.append(f"# {line}" if p.name in preset_keys or p.name in derived
+                         else line)
     return "\n".join(lines) + "\n"

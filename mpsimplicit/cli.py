@@ -14,6 +14,18 @@ import sys
 import time
 from pathlib import Path
 
+from . import cases
+from .casefile import load, template
+from .cases import CASES, get_case, summary
+from .compare import compare_variants
+from .errors import BlowUpError
+from .io import open_output, read
+from .options import SOLVER
+from .parameters import ConfigError, parse_assignments
+from .plotting import animate, snapshot
+from .probes import Probes, write_csv
+from .simulation import RunInterrupted, Simulation
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
@@ -76,9 +88,6 @@ def _parser():
 
 def _resolve(spec: str, sets) -> tuple[str, dict]:
     """Case name or case file + --set overrides -> (case name, overrides)."""
-    from .casefile import load
-    from .parameters import parse_assignments
-
     overrides = parse_assignments(sets)
     if spec.endswith(".toml") or Path(spec).is_file():
         name, from_file = load(spec)
@@ -87,9 +96,6 @@ def _resolve(spec: str, sets) -> tuple[str, dict]:
 
 
 def _list(case):
-    from .cases import CASES, get_case, summary
-    from .parameters import SOLVER
-
     if case is None:
         for name in sorted(CASES):
             print(f"{name:14s} {summary(name)}")
@@ -105,10 +111,6 @@ def _list(case):
 
 
 def _run(args):
-    from . import cases
-    from .parameters import ConfigError, parse_assignments
-    from .simulation import Simulation
-
     mode = "verbose" if args.verbose else (False if args.quiet else True)
     if args.restart:
         if args.case:
@@ -135,34 +137,25 @@ def _run(args):
     sim.run()
     wall = time.perf_counter() - t0
     its = [h.solve.iterations for h in sim.history]
-    summary = {"case": name, "file": str(path), "xdmf": str(path.with_suffix(".xdmf")),
-               "checkpoint": str(sim.checkpoint_path), "log": str(sim.log_path),
-               "steps": sim.steps, "simulated_time_s": sim.time, "wall_time_s": wall,
-               "mean_cg_iterations": sum(its) / max(len(its), 1),
-               "unconverged_solves": sim.unconverged, "particles_removed": model.removed}
-    if model.inflows:
-        summary["particles_injected"] = model.injected
-        summary["particles_in_storage"] = int(model.storage.size)
+    report = {"case": name, "file": str(path), "xdmf": str(path.with_suffix(".xdmf")),
+              "checkpoint": str(sim.checkpoint_path), "log": str(sim.log_path),
+              "steps": sim.steps, "simulated_time_s": sim.time, "wall_time_s": wall,
+              "mean_cg_iterations": sum(its) / max(len(its), 1),
+              "unconverged_solves": sim.unconverged, **model.boundaries.counters()}
     try:
-        from .io import read
-
         # numbers and records (an open channel's sections), not the series behind them
-        summary["compare"] = {k: v for k, v in cases.get_case(name).compare(
+        report["compare"] = {k: v for k, v in cases.get_case(name).compare(
             read(path)).items() if not isinstance(v, list)
             or (v and all(isinstance(e, dict) for e in v))}
     except Exception as err:  # comparison is a convenience; the run itself succeeded
-        summary["compare_error"] = str(err)
-    (path.parent / "summary.json").write_text(json.dumps(summary, indent=2))
-    print(json.dumps(summary, indent=2))
+        report["compare_error"] = str(err)
+    (path.parent / "summary.json").write_text(json.dumps(report, indent=2))
+    print(json.dumps(report, indent=2))
 
 
 def _check(args):
-    from . import cases
-
     name, overrides = _resolve(args.case, args.set)
     model, config = cases.build(name, **overrides)
-    from .probes import Probes
-
     Probes.from_config(config, model.state.dim)
     print(f"{name}: valid; {model.state.n} particles "
           f"({int((model.state.kind == 0).sum())} fluid), l0 = {config['l0']:g} m, "
@@ -170,18 +163,11 @@ def _check(args):
 
 
 def _probes(args):
-    from .io import open_output
-    from .probes import write_csv
-
     for path in write_csv(open_output(args.file), args.csv):
         print(path)
 
 
 def _compare(args):
-    from .cases import get_case
-    from .compare import compare_variants
-    from .parameters import ConfigError, parse_assignments
-
     overrides = parse_assignments(args.set)
     get_case(args.case)
     if "pressure" in overrides:
@@ -195,10 +181,6 @@ def _compare(args):
 
 
 def main(argv=None):
-    from .model import BlowUpError
-    from .parameters import ConfigError
-    from .simulation import RunInterrupted
-
     args = _parser().parse_args(argv)
     try:
         if args.command == "list":
@@ -208,20 +190,14 @@ def main(argv=None):
         elif args.command == "compare":
             _compare(args)
         elif args.command == "init":
-            from .casefile import template
-
             print(template(args.case), end="")
         elif args.command == "check":
             _check(args)
         elif args.command == "probes":
             _probes(args)
         elif args.command == "plot":
-            from .plotting import snapshot
-
             print(snapshot(args.file, args.out, args.time, args.field, args.vmin, args.vmax))
         elif args.command == "animate":
-            from .plotting import animate
-
             print(animate(args.file, args.out, args.field, args.fps, args.vmin, args.vmax))
     except ConfigError as err:
         print(f"mpsimplicit: error: {err}", file=sys.stderr)

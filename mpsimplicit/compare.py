@@ -32,36 +32,15 @@ import numpy as np
 from . import cases
 from . import operators as ops
 from .io import read
+from .metrics import profile_rrmse, rrmse  # noqa: F401  (compare's metrics)
 from .neighbors import NeighborList
 from .particles import DUMMY, FLUID
+from .cases.dam_break import front_series, load_reference
 from .cases.hydrostatic import hydrostatic_error
 from .simulation import Simulation
 from .weights import get_weight, lattice_constants
 
 VARIANTS = ("implicit", "weakly_compressible")
-
-
-def rrmse(sim, ref) -> float:
-    """The seed's accuracy metric ``sqrt(sum (sim - ref)^2 / sum ref^2)``."""
-    sim, ref = np.asarray(sim, float), np.asarray(ref, float)
-    return float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2)))
-
-
-def profile_rrmse(results, reference) -> dict:
-    """RRMSE of the fluid's x-velocity against ``reference(y, t, config)`` (``y`` the last
-    coordinate) at every frame with ``t > 0``: ``{"t", "rrmse", "final_rrmse"}``. For the
-    channel cases: a transient series, or a steady profile that a run from rest meets in
-    its late frames."""
-    cfg = results.config
-    out = {"t": [], "rrmse": []}
-    for fr in results:
-        if fr.time <= 0:
-            continue
-        f = fr.kind == FLUID
-        out["t"].append(fr.time)
-        out["rrmse"].append(rrmse(fr.u[f, 0], reference(fr.x[f, -1], fr.time, cfg)))
-    out["final_rrmse"] = out["rrmse"][-1] if out["rrmse"] else float("nan")
-    return out
 
 
 def interior(frame, cfg):
@@ -117,8 +96,6 @@ def case_metrics(case: str, results) -> dict:
         out["pressure_noise"] = float(np.mean([np.std(e) for e, _ in errs])
                                       / (cfg["rho"] * g * cfg["water_depth"]))
     elif case == "dam-break":
-        from .cases.dam_break import front_series, load_reference
-
         T, Z = front_series(results)
         out["front_T"], out["front_Z"] = T.tolist(), Z.tolist()
         z_wall = cfg["tank_width"] / cfg["column_width"]
@@ -154,7 +131,7 @@ def run_variant(case: str, variant: str, out: Path, overrides: dict, progress=Fa
         m["cg_iterations_per_step"] = float(np.mean(d["cg_iterations"]))
         m["unconverged_solves"] = int(np.sum(d["cg_converged"] == 0))
     else:
-        m["sound_speed_m_s"] = float(model.sound_speed)
+        m["sound_speed_m_s"] = float(model.pressure.c0(model))
     m.update(case_metrics(case, res))
     return m, res
 
@@ -231,8 +208,6 @@ def _plots(case, report, results, out) -> list:
     names = []
     v = report["variants"]
     if case == "dam-break":
-        from .cases.dam_break import load_reference
-
         fig, ax = plt.subplots(figsize=(6, 4))
         for k in VARIANTS:
             ax.plot(v[k]["front_T"], v[k]["front_Z"], label=k)

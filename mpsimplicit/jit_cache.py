@@ -7,6 +7,8 @@ so a run can say why that step takes long.
 """
 from __future__ import annotations
 
+from .neighbors import _jit
+
 
 def kernels_cached() -> bool | None:
     """True if the cache index of the neighbour list's displacement check is present and
@@ -15,8 +17,6 @@ def kernels_cached() -> bool | None:
     dimension and every pressure model. This reads Numba's cache internals, so any
     failure gives None rather than an error."""
     try:
-        from .neighbors import _jit
-
         index = _jit.max_displacement2._cache._cache_file._load_index()
         return bool(index)
     except Exception:       # noqa: BLE001 - internals of another package: never fail a run

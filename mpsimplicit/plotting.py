@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .io import open_output
 from .parameters import ConfigError
 from .particles import FLUID
 
@@ -149,6 +150,4 @@ def animate(path, out=None, field: str = "pressure", fps: int = 10, vmin=None,
 
 
 def _open(path):
-    from .io import open_output
-
     return open_output(path, need_frames=True)

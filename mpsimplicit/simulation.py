@@ -13,10 +13,16 @@ import logging
 import signal
 import threading
 import time
+import warnings
 from pathlib import Path
 
+from . import cases
+from ._version import __version__
+from .errors import BlowUpError
+from .io import HDF5Writer
+from .io.checkpoint import read_checkpoint, write_checkpoint
 from .jit_cache import kernels_cached
-from .model import BlowUpError, Model
+from .model import Model
 from .parameters import ConfigError
 from .particles import ParticleState
 from .probes import Probes
@@ -63,7 +69,8 @@ class Simulation:
         self.output_interval = float(output_interval)
         self.path = None if path is None else Path(path)
         self.case = case
-        self.config = dict(config or model.config)
+        # the configuration the model runs with: its options over the case's dict
+        self.config = {**(config or {}), **model.options.to_config()}
         self.progress = progress
         self.progress_every = progress_every
         self.checkpoint_interval = float(self.config.get("checkpoint_interval", 0.0))
@@ -96,9 +103,6 @@ class Simulation:
         """A simulation continuing from ``checkpoint`` (a path). The model is rebuilt from
         the checkpoint's case and configuration unless given (a custom model must be built
         the same way as the original). ``changes`` may set :data:`RESTART_CHANGEABLE`."""
-        from . import cases
-        from .io.checkpoint import read_checkpoint
-
         ck = read_checkpoint(checkpoint)
         config = dict(ck.config)
         for k, v in changes.items():
@@ -133,9 +137,6 @@ class Simulation:
 
     def write_checkpoint(self):
         """Write the restart checkpoint now (between steps)."""
-        from . import __version__
-        from .io.checkpoint import write_checkpoint
-
         if self.path is None:
             return None
         if self.writer is not None:
@@ -162,25 +163,8 @@ class Simulation:
         :class:`BlowUpError`. Ctrl-C or SIGTERM stops after the current step, writes a
         checkpoint, closes the file and raises :class:`RunInterrupted`.
         """
-        from . import __version__
-        from .io import HDF5Writer
-
         log = self._open_log()
-        writer = None
-        if self.path is not None:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            if self._resume is not None:
-                o = self._resume.output
-                writer = HDF5Writer.resume(self.path, o["frames"], o["diagnostics"],
-                                           o["probes"])
-                log.info("restart from %s at step %d, t = %.6g s", self._resume.path,
-                         self.steps, self.time)
-            else:
-                writer = HDF5Writer(self.path, self.config, self.case, self.model.state.dim,
-                                    __version__, probes=self.probes)
-                writer.frame(self.steps, self.time, self.model.state,
-                             self.model.output_fields())
-        self.writer = writer
+        self.writer = self._open_writer(log)
         if self._resume is None and not self.probes.empty:
             self._sample_probes()
         mode = self.progress if isinstance(self.progress, str) else (
@@ -192,50 +176,8 @@ class Simulation:
         status = "finished"
         t0 = time.perf_counter()
         handlers = self._catch_signals()
-        frame_stats = []
         try:
-            while self.time < self.t_end - 1e-12:
-                dt = self.model.time_step()
-                info = self.model.step(dt)
-                self.time += dt
-                self.steps += 1
-                self.history.append(info)
-                frame_stats.append(info)
-                if not info.solve.converged:
-                    self.unconverged += 1
-                    log.warning("step %d, t = %.6g s: CG stopped after %d iterations at "
-                                "residual %.3g (tolerance missed)", self.steps, self.time,
-                                info.solve.iterations, info.solve.residual)
-                if info.n_removed:
-                    log.info("step %d: %d particles left through an outflow", self.steps,
-                             info.n_removed)
-                self.model.check_health(self.steps, self.time)
-                if not self.probes.empty and self.time >= self.next_probe - 1e-12:
-                    self._sample_probes()
-                if writer is not None:
-                    t_out = time.perf_counter()
-                    writer.log(time=self.time, dt=dt, cg_iterations=info.solve.iterations,
-                               cg_residual=info.solve.residual,
-                               cg_converged=int(info.solve.converged),
-                               n_unknowns=info.n_unknowns, n_surface=info.n_surface,
-                               n_particles=self.model.state.n, removed=info.n_removed)
-                    if self.time >= self.next_output - 1e-12 or self.time >= self.t_end - 1e-12:
-                        writer.frame(self.steps, self.time, self.model.state,
-                                     self.model.output_fields())
-                        self.next_output = _advance(self.next_output, self.output_interval,
-                                                    self.time)
-                        self._log_frame(log, frame_stats, time.perf_counter() - t0)
-                        frame_stats = []
-                    if self.time >= self.next_checkpoint - 1e-12:
-                        self.next_checkpoint = _advance(self.next_checkpoint,
-                                                        self.checkpoint_interval, self.time)
-                        self.write_checkpoint()
-                    timers = self.model.timers
-                    timers["output"] = timers.get("output", 0.0) + time.perf_counter() - t_out
-                bar.update(self.time, self.steps, dt, info.solve.iterations,
-                           self.model.state.n)
-                if self._stop is not None:
-                    break
+            self._loop(log, bar, t0)
             bar.close()
             if self._stop is not None:
                 status = f"interrupted: {self._stop}"
@@ -243,15 +185,15 @@ class Simulation:
                 log.warning("%s at step %d, t = %.6g s: checkpoint %s", self._stop,
                             self.steps, self.time, ck)
                 raise RunInterrupted(self._stop, self.time, self.steps, ck)
-            if writer is not None:
+            if self.writer is not None:
                 self.write_checkpoint()
         except BlowUpError as err:
             bar.close()
             status = f"blow-up: {err}"
             log.error("%s", err)
-            if writer is not None:
-                writer.frame(self.steps, self.time, self.model.state,
-                             self.model.output_fields())
+            if self.writer is not None:
+                self.writer.frame(self.steps, self.time, self.model.state,
+                                  self.model.output_fields())
             raise
         except RunInterrupted:
             raise
@@ -263,20 +205,90 @@ class Simulation:
             raise
         finally:
             self._restore_signals(handlers)
-            self.wall_time = time.perf_counter() - t0
-            if writer is not None:
-                writer.close(status)
-            log.info("%s after %d steps, t = %.6g s, wall %.1f s", status, self.steps,
-                     self.time, self.wall_time)
-            for h in list(log.handlers):
-                h.close()
-                log.removeHandler(h)
+            self._close(log, status, t0)
         if self.unconverged:
-            import warnings
             warnings.warn(f"the pressure solve missed its tolerance in {self.unconverged} of "
                           f"{self.steps} steps (see diagnostics/cg_converged)",
                           ConvergenceWarning, stacklevel=2)
         return self
+
+    def _open_writer(self, log):
+        """The output file (new, or the restarted run's, truncated to its checkpoint),
+        with the first frame of a new run; None without output."""
+        if self.path is None:
+            return None
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self._resume is not None:
+            o = self._resume.output
+            log.info("restart from %s at step %d, t = %.6g s", self._resume.path,
+                     self.steps, self.time)
+            return HDF5Writer.resume(self.path, o["frames"], o["diagnostics"], o["probes"])
+        writer = HDF5Writer(self.path, self.config, self.case, self.model.state.dim,
+                            __version__, probes=self.probes)
+        writer.frame(self.steps, self.time, self.model.state, self.model.output_fields())
+        return writer
+
+    def _loop(self, log, bar, t0):
+        """Step to ``t_end`` (or a stop request), with the output of every step."""
+        frame_stats = []
+        while self.time < self.t_end - 1e-12:
+            dt = self.model.time_step()
+            info = self.model.step(dt)
+            self.time += dt
+            self.steps += 1
+            self.history.append(info)
+            frame_stats.append(info)
+            self._log_step(log, info)
+            self.model.check_health(self.steps, self.time)
+            if not self.probes.empty and self.time >= self.next_probe - 1e-12:
+                self._sample_probes()
+            if self.writer is not None:
+                with self.model.phase("output"):
+                    if self._write_step(info, dt):
+                        self._log_frame(log, frame_stats, time.perf_counter() - t0)
+                        frame_stats = []
+            bar.update(self.time, self.steps, dt, info.solve.iterations,
+                       self.model.state.n)
+            if self._stop is not None:
+                break
+
+    def _log_step(self, log, info):
+        if not info.solve.converged:
+            self.unconverged += 1
+            log.warning("step %d, t = %.6g s: CG stopped after %d iterations at residual "
+                        "%.3g (tolerance missed)", self.steps, self.time,
+                        info.solve.iterations, info.solve.residual)
+        if info.n_removed:
+            log.info("step %d: %d particles left through an outflow", self.steps,
+                     info.n_removed)
+
+    def _write_step(self, info, dt) -> bool:
+        """The step's diagnostics, and a frame and a checkpoint when due; whether a
+        frame was written."""
+        w = self.writer
+        w.log(time=self.time, dt=dt, cg_iterations=info.solve.iterations,
+              cg_residual=info.solve.residual, cg_converged=int(info.solve.converged),
+              n_unknowns=info.n_unknowns, n_surface=info.n_surface,
+              n_particles=self.model.state.n, removed=info.n_removed)
+        framed = self.time >= self.next_output - 1e-12 or self.time >= self.t_end - 1e-12
+        if framed:
+            w.frame(self.steps, self.time, self.model.state, self.model.output_fields())
+            self.next_output = _advance(self.next_output, self.output_interval, self.time)
+        if self.time >= self.next_checkpoint - 1e-12:
+            self.next_checkpoint = _advance(self.next_checkpoint, self.checkpoint_interval,
+                                            self.time)
+            self.write_checkpoint()
+        return framed
+
+    def _close(self, log, status, t0):
+        self.wall_time = time.perf_counter() - t0
+        if self.writer is not None:
+            self.writer.close(status)
+        log.info("%s after %d steps, t = %.6g s, wall %.1f s", status, self.steps,
+                 self.time, self.wall_time)
+        for h in list(log.handlers):
+            h.close()
+            log.removeHandler(h)
 
     def request_stop(self, reason: str = "stop requested"):
         """Stop after the current step, as Ctrl-C does (checkpoint written)."""

@@ -58,10 +58,10 @@ def test_cli_list(capsys):
 
 def test_parameter_docs_in_sync():
     """docs/parameters.md is generated; regenerate with
-    `python -m mpsimplicit.parameters > docs/parameters.md`."""
+    `python -m mpsimplicit.reference > docs/parameters.md`."""
     from pathlib import Path
 
-    from mpsimplicit.parameters import markdown
+    from mpsimplicit.reference import markdown
 
     doc = Path(__file__).resolve().parent.parent / "docs" / "parameters.md"
     assert doc.read_text() == markdown()
@@ -72,4 +72,4 @@ def test_model_rejects_unknown_solver_key():
 
     model, _ = cases.build("hydrostatic", l0=0.05)
     with pytest.raises(ConfigError, match="unknown parameter 'l00'"):
-        Model(model.state, model.boundary, {"l00": 0.01})
+        Model(model.state, model.boundaries, {"l00": 0.01})

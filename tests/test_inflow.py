@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from mpsimplicit import Simulation, cases, read
-from mpsimplicit.boundaries import Inflow
+from mpsimplicit.boundaries import Inflow, LevelOutlet
 from mpsimplicit.cases import open_channel
 from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID, fluid_block
@@ -75,7 +75,7 @@ def test_buffer_lattice_pressure_and_driving():
     assert st.p.max() == pytest.approx(1000 * 9.81 * 0.019)        # top row holds p = 0
     assert st.p[np.argmax(st.x[:, 1])] == 0.0
     x0 = st.x.copy()
-    f.drive(st, np.arange(st.n), 0.01)
+    f.drive_rows(st, np.arange(st.n), 0.01)
     np.testing.assert_allclose(st.x[:, 0] - x0[:, 0], 0.01 * f.profile_velocity(x0[:, 1]))
     assert np.array_equal(st.x[:, 1], x0[:, 1]) and np.all(st.u[:, 1] == 0.0)
     # a free particle that crossed back upstream is mirrored, moving downstream
@@ -95,17 +95,18 @@ def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
     n0 = int((model.state.kind == FLUID).sum())
     ids0 = int(model.state.id.max())
     sim = Simulation(model, 1.0, 0.25, config=cfg).run()
-    m = sim.model
+    m, b = sim.model, sim.model.boundaries
+    (inflow,) = b.of_type(Inflow)
     n = int((m.state.kind == FLUID).sum())
-    assert m.injected > 50 and m.removed > 50
-    assert n == n0 + m.injected - m.removed
+    assert inflow.injected > 50 and b.removed > 50
+    assert n == n0 + inflow.injected - b.removed
     assert np.unique(m.state.id).size == m.state.n
-    minted = m.next_id - (ids0 + 1)
-    assert 0 <= minted < m.injected                # the rest came from storage
+    minted = b.next_id - (ids0 + 1)
+    assert 0 <= minted < inflow.injected           # the rest came from storage
     assert m.state.id.max() <= ids0 + minted
-    assert m.storage.size == m.removed - (m.injected - minted)
-    buffer = m.buffer_mask()
-    f = m.inflows[0]
+    assert inflow.storage.size == b.removed - (inflow.injected - minted)
+    buffer = b.held(m.state)
+    f = inflow
     assert buffer.sum() == f.lattice(2).n              # every row still full
     # on its rows, l0 apart along each: the refills do not drift
     y = m.state.x[buffer, 1]
@@ -118,19 +119,21 @@ def test_open_channel_recycles_particles_and_keeps_count(tmp_path):
 def test_storage_is_used_oldest_first():
     """The inlet takes the stored ids in the order the outlet stored them."""
     model, _ = cases.build("open_channel", **COARSE)
-    start = model.next_id + 1000
+    b = model.boundaries
+    inflow, = b.of_type(Inflow)
+    start = b.next_id + 1000
     stored = start + np.arange(200, dtype=np.int64)[::-1]      # an order to keep
-    model.storage = stored.copy()
-    model.next_id = start + 200
+    inflow.storage = stored.copy()
+    b.next_id = start + 200
     before = set(model.state.id.tolist())
-    while model.injected == 0:
+    while inflow.injected == 0:
         model.step(model.time_step())
-    k = model.injected
+    k = inflow.injected
     new = sorted(set(model.state.id.tolist()) - before)
     assert sorted(stored[:k].tolist()) == new
-    removed = model.removed
-    assert np.array_equal(model.storage[:200 - k], stored[k:])  # the rest, in order
-    assert model.storage.size == 200 - k + removed
+    removed = b.removed
+    assert np.array_equal(inflow.storage[:200 - k], stored[k:])  # the rest, in order
+    assert inflow.storage.size == 200 - k + removed
 
 
 def test_open_channel_restart_is_bitwise_identical(tmp_path):
@@ -167,8 +170,6 @@ def test_film_is_kept_and_held_to_the_end_by_a_level_outlet(tmp_path):
 
 
 def test_level_outlet_pressure_and_drive():
-    from mpsimplicit.boundaries import LevelOutlet
-
     o = LevelOutlet(position=1.0, bed=0.0, depth=0.1, length=0.05, l0=0.01, rho=1000.0,
                     gravity_normal=9.81)
     assert o.end == pytest.approx(1.05)
@@ -179,7 +180,7 @@ def test_level_outlet_pressure_and_drive():
     inside = o.downstream(st)
     assert inside.sum() == 2                      # the column past x = 1
     x0 = st.x.copy()
-    o.drive(st, np.flatnonzero(inside), 0.1)
+    o.drive_rows(st, np.flatnonzero(inside), 0.1)
     np.testing.assert_allclose(st.x[inside, 0], x0[inside, 0] + 0.03)
     assert np.all(st.u[inside, 1] == 0.0) and np.all(st.x[inside, 1] == x0[inside, 1])
 
@@ -192,7 +193,8 @@ def test_ghost_velocity_coefficient_drives_the_bed_layer():
         model, _ = cases.build("open_channel", wall_velocity="zero",
                                ghost_velocity_coefficient=e, **COARSE)
         walls = model.state.kind != FLUID
-        assert np.all(model.state.u[walls, 0] == e * model.inflows[0].velocity)
+        inflow, = model.boundaries.of_type(Inflow)
+        assert np.all(model.state.u[walls, 0] == e * inflow.velocity)
         for _ in range(30):
             model.step(model.time_step())
         s = model.state
@@ -238,8 +240,8 @@ def test_cli_summary_holds_the_sections_and_the_recycling_counts(tmp_path):
 def test_inflow_runs_in_3d_with_a_periodic_width():
     """A 3D film fed through an inflow whose buffer spans a periodic width: the buffer's
     rows stay full across the width, the count balances, and the water moves on."""
-    from mpsimplicit import Boundary, Model
-    from mpsimplicit.boundaries import Outflow
+    from mpsimplicit import Boundaries, Model
+    from mpsimplicit.boundaries import Outflow, Periodic
     from mpsimplicit.particles import ParticleState, layers_needed, plates
 
     l0, L, W, h = 0.004, 0.12, 0.06, 0.02
@@ -255,10 +257,10 @@ def test_inflow_runs_in_3d_with_a_periodic_width():
     water = fluid_block([L, W, h], l0)
     water.u[:, 0] = f.profile_velocity(water.x[:, -1])
     state = ParticleState.concatenate([bed, f.lattice(3), water])
-    boundary = Boundary(planes[:1], domain_lo=np.array([-f.length - 0.05, -0.05, -0.05]),
-                        domain_hi=np.array([L + 0.5, W + 0.05, 0.5]),
-                        period=np.array([0.0, W, 0.0]), period_lo=np.zeros(3),
-                        outflows=[Outflow(axis=0, position=L)], inflows=[f])
+    boundary = Boundaries(planes[:1], domain_lo=np.array([-f.length - 0.05, -0.05, -0.05]),
+                          domain_hi=np.array([L + 0.5, W + 0.05, 0.5]),
+                          conditions=[Periodic([0.0, W, 0.0]), f,
+                                      Outflow(axis=0, position=L)])
     cfg = {"l0": l0, "nu": 1e-3, "viscous_integration": "implicit",
            "body_force": [9.81 * np.sin(th), 0.0, -g_n]}
     model = Model(state, boundary, cfg, velocity_scale=0.5)
@@ -266,10 +268,10 @@ def test_inflow_runs_in_3d_with_a_periodic_width():
     for _ in range(150):
         model.step(model.time_step())
     s = model.state
-    assert model.injected > 0 and model.removed > 0
-    assert int((s.kind == FLUID).sum()) == n0 + model.injected - model.removed
+    assert f.injected > 0 and model.boundaries.removed > 0
+    assert int((s.kind == FLUID).sum()) == n0 + f.injected - model.boundaries.removed
     assert np.unique(s.id).size == s.n
-    buffer = model.buffer_mask()
+    buffer = model.boundaries.held(s)
     assert buffer.sum() == f.lattice(3).n
     assert np.all(np.isfinite(s.p)) and s.u[model.fluid_rows, 0].mean() > 0.5 * U
 
@@ -281,9 +283,9 @@ def test_weakly_compressible_pressure_keeps_the_buffers_hydrostatic():
     for _ in range(200):
         model.step(model.time_step())
     s = model.state
-    f, o = model.inflows[0], model.outlets[0]
+    (f,), (o,) = model.boundaries.of_type(Inflow), model.boundaries.of_type(LevelOutlet)
     inlet, outlet = f.upstream(s), o.downstream(s)
     assert inlet.any() and outlet.any()
     np.testing.assert_array_equal(s.p[inlet], f.pressure(s.x[inlet, 1]))
     np.testing.assert_array_equal(s.p[outlet], o.pressure(s.x[outlet, 1]))
-    assert model.injected > 0 and np.all(np.isfinite(s.p))
+    assert f.injected > 0 and np.all(np.isfinite(s.p))

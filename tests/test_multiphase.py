@@ -3,12 +3,14 @@ import numpy as np
 import pytest
 
 from mpsimplicit import cases, operators as ops
-from mpsimplicit.model import Boundary, Model
+from mpsimplicit.boundaries import Boundaries
+from mpsimplicit.model import Model
 from mpsimplicit.neighbors import NeighborList
 from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID, WALL, ParticleState, box, fluid_block, layers_needed
 from mpsimplicit.physics import surface_tension
-from mpsimplicit.physics.multiphase import TwoFluids, two_layer_poiseuille
+from mpsimplicit.physics.interface import StepContext
+from mpsimplicit.physics.multiphase import properties, two_layer_poiseuille
 from mpsimplicit.pressure.implicit import assemble
 from mpsimplicit.weights import get_weight, lattice_constants
 
@@ -30,13 +32,19 @@ def _weighted_curvature(x, phase, rows):
     """The curvature's mean over the band weighted by |grad C| (what the surface force
     integrates), ``re_interface = 3`` on unit spacing."""
     geom = _geometry(x, 3.0)
-    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
-    p = two.properties(geom, _state(x, phase))
+    p = _properties(geom, x, phase)
     w = get_weight("koshizuka")
     c = lattice_constants(w, 3.0, 1.0, x.shape[1])
     kappa, grad, _ = surface_tension.curvature(geom, p.fraction, w, c, rows)
     g = np.linalg.norm(grad, axis=1)
     return np.sum((kappa * g)[rows]) / np.sum(g[rows])
+
+
+def _properties(geom, x, phase):
+    """The fractions, densities and viscosities of two fluids (rho 1000 and 1, nu 1e-6 and
+    1e-5) with ``re_interface = 3`` on unit spacing."""
+    rho = np.array([1000.0, 1.0])
+    return properties(geom, _state(x, phase), rho, rho * np.array([1e-6, 1e-5]), 3.0)
 
 
 def _state(x, phase):
@@ -52,8 +60,7 @@ def test_fraction_of_a_flat_interface_is_antisymmetric():
     x = _lattice(24)
     phase = (x[:, 1] > 0).astype(np.int8)          # first fluid below y = 0
     geom = _geometry(x, 3.0)
-    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.0, 3.0)
-    p = two.properties(geom, _state(x, phase))
+    p = _properties(geom, x, phase)
     inner = np.abs(x[:, 0]) < 6
     mirror = {(round(a, 6), round(b, 6)): i for i, (a, b) in enumerate(x)}
     j = np.array([mirror[(round(a, 6), round(-b, 6))] for a, b in x])
@@ -94,8 +101,7 @@ def test_flat_interface_has_no_curvature():
     x = _lattice(24)
     phase = (x[:, 1] > 0).astype(np.int8)
     geom = _geometry(x, 3.0)
-    two = TwoFluids((1000.0, 1.0), (1e-6, 1e-5), 0.07, 3.0)
-    p = two.properties(geom, _state(x, phase))
+    p = _properties(geom, x, phase)
     w = get_weight("koshizuka")
     c = lattice_constants(w, 3.0, 1.0, 2)
     inner = np.flatnonzero(np.abs(x[:, 0]) < 6)
@@ -164,12 +170,10 @@ def test_slip_wall_leaves_a_tangential_flow_alone():
         water = fluid_block([2.0, 2.0], l0)
         water.u[:, 0] = 1.0
         state = ParticleState.concatenate([walls, water])
-        model = Model(state, Boundary(planes, np.full(2, -1.0), np.full(2, 3.0)),
+        model = Model(state, Boundaries(planes, np.full(2, -1.0), np.full(2, 3.0)),
                       {"l0": l0, "nu": 1e-2, "body_force": [0.0, 0.0]})
-        from mpsimplicit.time_integration import semi_implicit
-
         model.update_neighbors()
-        acc = semi_implicit.explicit_acceleration(model, model.fluid_rows, 1e-3)
+        acc, _ = model.viscous.acceleration(StepContext(model, 1e-3))
         f = model.state.kind == FLUID
         middle = f & (np.abs(model.state.x[:, 0] - 1) < 0.5)
         near_floor = middle & (model.state.x[:, 1] < 0.3)
@@ -183,7 +187,6 @@ def test_still_two_layer_tank_is_hydrostatic():
     """A light layer (rho_2 = 500) over water in an open tank stays at rest, and the floor
     carries g (rho_1 h_1 + rho_2 h_2) to 1% (one density for both would be 32% off)."""
     from mpsimplicit.particles import tank
-    from mpsimplicit.time_integration import semi_implicit  # noqa: F401
 
     l0, W, H = 0.015, 0.3, 0.3
     nl = layers_needed(4.0 * l0, l0)
@@ -191,7 +194,7 @@ def test_still_two_layer_tank_is_hydrostatic():
     water = fluid_block([W, H], l0)
     water.phase[:] = (water.x[:, 1] > H / 2).astype(np.int8)
     state = ParticleState.concatenate([walls, water])
-    model = Model(state, Boundary(planes, np.full(2, -0.2), np.array([0.5, 1.0])),
+    model = Model(state, Boundaries(planes, np.full(2, -0.2), np.array([0.5, 1.0])),
                   {"l0": l0, "multiphase": "particle_fraction", "rho_2": 500.0,
                    "nu_2": 1e-6}, velocity_scale=2.4)
     floor = []

@@ -5,9 +5,9 @@ import pytest
 
 from mpsimplicit import cases
 from mpsimplicit import operators as ops
-from mpsimplicit.operators import accuracy
+from mpsimplicit import accuracy
 from mpsimplicit.parameters import ConfigError
-from mpsimplicit.physics import turbulence
+from mpsimplicit.physics import sps
 from mpsimplicit.weights import (LAPLACIANS, get_weight, lattice_constants,
                                  laplacian_coefficient)
 
@@ -128,12 +128,12 @@ def test_sps_viscosity_of_simple_shear(dim, n, jitter):
     if dim == 3:
         shears.append([zero, zero, G * x[:, 0]])
     for comps in shears:
-        nu_t = turbulence.sps_viscosity(g, np.stack(comps, axis=1), w, c, l0, cs, rows,
+        nu_t = sps.sps_viscosity(g, np.stack(comps, axis=1), w, c, l0, cs, rows,
                                         np.zeros(len(x)))
         assert np.max(np.abs(nu_t[rows] - (cs * l0) ** 2 * G)) < 1e-10 * (cs * l0) ** 2 * G
     # rotation has no strain: u = (-W y, W x[, 0]) gives nu_t = 0
     rot = np.stack([-G * x[:, 1], G * x[:, 0]] + [zero] * (dim - 2), axis=1)
-    nu_r = turbulence.sps_viscosity(g, rot, w, c, l0, cs, rows, np.zeros(len(x)))
+    nu_r = sps.sps_viscosity(g, rot, w, c, l0, cs, rows, np.zeros(len(x)))
     assert np.max(np.abs(nu_r[rows])) < 1e-10 * (cs * l0) ** 2 * G
 
 
@@ -219,9 +219,11 @@ def test_neighbor_average_keeps_linear_fields_and_skips_excluded():
 
 
 def test_wc_density_smoothing_blends_the_neighbour_average():
+    from mpsimplicit.boundaries import Dirichlet
     from mpsimplicit.particles import DUMMY
+    from mpsimplicit.physics.interface import StepContext
+    from mpsimplicit.pressure.density import PredictedDensity
     from mpsimplicit.pressure.weakly_compressible import tait
-    from mpsimplicit.time_integration import semi_implicit as si
 
     m, _ = cases.build("hydrostatic", l0=0.03, pressure="weakly_compressible",
                        density_smoothing=0.3)
@@ -230,10 +232,10 @@ def test_wc_density_smoothing_blends_the_neighbour_average():
     rng = np.random.default_rng(5)
     n = m.c_density.n0 * (1 + 0.01 * rng.standard_normal(s.n))
     surface = np.zeros(s.n, dtype=bool)
-    si.state_equation_pressure(m, n, surface)
+    m.pressure.solve(StepContext(m, 1e-4), PredictedDensity(n, None), Dirichlet(surface))
     n_bar = ops.neighbor_average(m.geometry(), n, m.weight, m.c_density.re,
                                  use=s.kind != DUMMY)
-    ref = np.maximum(tait(0.7 * n + 0.3 * n_bar, m.c_density.n0, m.rho, m.sound_speed,
-                          m.eos_gamma), 0.0)
+    ref = np.maximum(tait(0.7 * n + 0.3 * n_bar, m.c_density.n0, m.rho, m.pressure.c0(m),
+                          m.pressure.eos_gamma), 0.0)
     fluid = s.kind == 0
     assert np.allclose(s.p[fluid], ref[fluid], rtol=1e-12)

@@ -272,7 +272,7 @@ def test_builds_reorder_once_the_stored_order_has_decayed():
         ids = m.state.id.copy()
         builds = m.neighbors.builds
         m.step(m.time_step())
-        if m.neighbors.builds == builds or m.removed:
+        if m.neighbors.builds == builds or m.boundaries.removed:
             continue
         _, binning = m.neighbors.cell_order(m.neighbors.x_ref, binned=True)
         assert binning.run_breaks() <= Model.REORDER_BREAKS * n

@@ -7,7 +7,8 @@ from mpsimplicit import cases
 from mpsimplicit.cases import hydrostatic
 from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID
-from mpsimplicit.physics.porous import (PorousMedium, channel_over_porous_bed,
+from mpsimplicit.options import Options
+from mpsimplicit.physics.porous import (channel_over_porous_bed,
                                         ergun_forchheimer, forchheimer_velocity)
 
 SEED = dict(depth=0.105, bed=0.055, porosity=0.4404, permeability=5.549e-7, force=1e-4,
@@ -63,16 +64,16 @@ def _config(**kw):
 def test_porous_coefficients_inside_and_outside():
     cfg = _config(porous="darcy_forchheimer", porous_zones=[[0, 0, 1, 0.5]],
                   porosity=0.4, permeability=1e-6, nu=1e-6)
-    pm = PorousMedium.from_config(cfg, 2)
+    pm = Options.from_validated(cfg).porous.medium()
     x = np.array([[0.5, 0.25], [0.5, 0.75], [1.0, 0.25]])     # in, above, on the x edge
     u = np.array([[3e-3, 4e-3], [1.0, 0.0], [0.0, 0.0]])
-    phi, drag, c = pm.coefficients(x, u, dt=0.1)
+    phi, drag, c = pm.coefficients(x, u, 0.1, 1e-6)
     np.testing.assert_array_equal(phi, [0.4, 1.0, 1.0])
     expect = 1e-6 * 0.4 / 1e-6 + ergun_forchheimer(0.4) * 0.4 * 5e-3 / 1e-3
     np.testing.assert_allclose(drag, [expect, 0.0, 0.0], rtol=1e-12)
     np.testing.assert_allclose(c, [0.4 / (1 + 0.1 * expect), 1.0, 1.0], rtol=1e-12)
     darcy = _config(porous="darcy", porous_zones=[[0, 0, 1, 0.5]], permeability=1e-6)
-    assert np.all(PorousMedium.from_config(darcy, 2).forchheimer == 0.0)
+    assert np.all(Options.from_validated(darcy).porous.medium().forchheimer == 0.0)
 
 
 def test_zones_with_their_own_properties():
@@ -82,10 +83,10 @@ def test_zones_with_their_own_properties():
     cfg = _config(porous="darcy_forchheimer", nu=1e-6,
                   porous_zones=[[0, 0.5, 1, 1], [0, 0, 1, 0.75]],
                   zone_porosity=[0.5, 0.35], zone_permeability=[1e-6, 1e-8])
-    pm = PorousMedium.from_config(cfg, 2)
+    pm = Options.from_validated(cfg).porous.medium()
     x = np.array([[0.5, 0.9], [0.5, 0.6], [0.5, 0.2], [0.5, 1.5]])
     u = np.full_like(x, 1e-3)
-    phi, drag, c = pm.coefficients(x, u, dt=0.01)
+    phi, drag, c = pm.coefficients(x, u, 0.01, 1e-6)
     np.testing.assert_array_equal(phi, [0.5, 0.5, 0.35, 1.0])
     speed = np.sqrt(2) * 1e-3
     d_core = 1e-6 * 0.35 / 1e-8 + ergun_forchheimer(0.35) * 0.35 * speed / 1e-4
@@ -103,7 +104,7 @@ def test_zones_with_their_own_properties():
         bad = _config(porous="darcy", porous_zones=[[0, 0, 1, 1], [0, 1, 1, 2]],
                       permeability=1e-6, **kw)
         with pytest.raises(ConfigError, match=words):
-            PorousMedium.from_config(bad, 2)
+            Options.from_validated(bad)
 
 
 @pytest.mark.parametrize("kw,words", [
@@ -189,7 +190,7 @@ def test_free_surface_inside_a_zone_warns_once():
     with pytest.warns(RuntimeWarning, match="inside a porous zone") as record:
         sim = mpsimplicit.run("hydrostatic", **kw)
     assert sum("porous zone" in str(w.message) for w in record) == 1
-    assert sim.model.porous_surface_warned
+    assert "porous_surface" in sim.model.warned
 
 
 def test_porous_zone_in_3d():

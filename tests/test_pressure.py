@@ -5,7 +5,8 @@ import scipy.sparse as sp
 from mpsimplicit import cases
 from mpsimplicit import operators as ops
 from mpsimplicit.particles import DUMMY
-from mpsimplicit.pressure.implicit import AMGCG, assemble, detect_free_surface
+from mpsimplicit.boundaries.free_surface import detect as detect_free_surface
+from mpsimplicit.pressure.implicit import AMGCG, assemble
 
 
 def surface_of(model):
@@ -16,7 +17,7 @@ def surface_of(model):
     n = ops.number_density(g, model.weight, model.c_density.re)
     cnt = ops.neighbor_count(g, model.c_density.re)
     return detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
-                               model.beta, model.beta_count)
+                               model.surface.beta, model.surface.beta_count)
 
 
 def tank_system(l0=0.02, **kw):
@@ -119,13 +120,15 @@ def test_solve_reproducible_and_leaves_global_rng_alone():
     them, so the same system gives the same bits every time, and NumPy's global generator is
     left where the caller had it."""
     from mpsimplicit import cases
-    from mpsimplicit.time_integration import semi_implicit as si
+    from mpsimplicit.physics.interface import StepContext
+    from mpsimplicit.time_integration.semi_implicit import dirichlet_rows
 
     m, _ = cases.build("hydrostatic", l0=0.03)
     m.update_neighbors()
-    n = si.number_density(m)
-    surf = si.free_surface(m, n)
-    system, _ = si.pressure_system(m, n, n, surf, 1e-3)
+    ctx = StepContext(m, 1e-3)
+    m.pressure.prepare(ctx)
+    density = m.pressure.predicted_density(ctx)
+    system, _ = m.pressure.system(ctx, density, dirichlet_rows(ctx, density))
     b = np.random.default_rng(1).random(system.rows.size)
     np.random.seed(5)
     before = np.random.get_state()[1].copy()
@@ -148,7 +151,7 @@ def _moved_system(model, step=0.3):
     n = ops.number_density(g, model.weight, model.c_density.re)
     cnt = ops.neighbor_count(g, model.c_density.re)
     surf = detect_free_surface(s.kind, n, cnt, model.c_density.n0, model.c_density.count,
-                               model.beta, model.beta_count)
+                               model.surface.beta, model.surface.beta_count)
     return assemble(x, model.neighbors, s.kind, surf, model.weight, model.c_laplacian)
 
 

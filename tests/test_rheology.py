@@ -163,7 +163,7 @@ def test_rheology_configuration_errors():
     with pytest.raises(ConfigError, match="friction_angle"):
         cases.build("poiseuille", friction_angle=95.0)
     model, _ = cases.build("poiseuille", rheology="herschel_bulkley", viscosity_max=0.05)
-    assert model.viscous_implicit and model.time_step() == model.config["dt_max"]
+    assert model.viscous.implicit and model.time_step() == model.time_options.dt_max
     explicit, _ = cases.build("poiseuille", rheology="herschel_bulkley", viscosity_max=0.05,
                               viscous_integration="explicit")
     l0 = explicit.l0

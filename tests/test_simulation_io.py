@@ -7,6 +7,7 @@ from mpsimplicit import cases
 from mpsimplicit.boundaries import Outflow, wrap
 from mpsimplicit.io import read
 from mpsimplicit.model import BlowUpError
+from mpsimplicit.physics.interface import StepContext
 from mpsimplicit.simulation import Simulation
 
 
@@ -30,7 +31,7 @@ def test_run_writes_readable_file(tmp_path):
 
 def test_blow_up_stops_with_diagnostic_and_file_readable(tmp_path):
     model, config = cases.build("hydrostatic", l0=0.03, t_end=1.0)
-    model.boundary.domain_lo = np.array([-0.5, 0.1])    # the floor water is "outside"
+    model.boundaries.domain_lo = np.array([-0.5, 0.1])    # the floor water is "outside"
     sim = Simulation(model, 1.0, 0.01, path=tmp_path / "r.h5", case="hydrostatic",
                      config=config)
     with pytest.raises(BlowUpError, match=r"step 1, t = .* left the domain"):
@@ -55,11 +56,11 @@ def test_periodic_wrap():
 
 def test_outflow_removes_and_counts():
     model, _ = cases.build("dam-break", l0=0.146 / 10)
-    model.boundary.outflows = [Outflow(axis=0, position=0.1)]
+    model.boundaries.conditions = [Outflow(axis=0, position=0.1)]
     n_fluid = int((model.state.kind == 0).sum())
     ids_before = set(model.state.id.tolist())
-    k = model.remove_outflow()
-    assert k > 0 and model.removed == k
+    k = model.boundaries.after_step(StepContext(model, 1e-3))
+    assert k > 0 and model.boundaries.removed == k
     assert int((model.state.kind == 0).sum()) == n_fluid - k
     assert np.all(model.state.x[model.state.kind == 0, 0] <= 0.1)
     assert set(model.state.id.tolist()) < ids_before

@@ -5,7 +5,7 @@ import pytest
 from mpsimplicit import cases
 from mpsimplicit.parameters import ConfigError
 from mpsimplicit.particles import FLUID
-from mpsimplicit.pressure.implicit import hydrostatic_surface_values
+from mpsimplicit.boundaries.free_surface import hydrostatic_surface_values
 from mpsimplicit.simulation import Simulation
 
 from test_pressure import surface_of

@@ -34,7 +34,7 @@ def test_bad_input(overrides, match):
 def test_acoustic_time_step_and_sound_speed():
     model, _ = cases.build("dam-break", pressure="weakly_compressible")
     c0 = 10 * np.sqrt(2 * 9.81 * 0.292)
-    assert abs(model.sound_speed - c0) < 1e-9
+    assert abs(model.pressure.c0(model) - c0) < 1e-9
     assert abs(model.time_step() - 0.2 * model.l0 / c0) < 1e-15
 
 

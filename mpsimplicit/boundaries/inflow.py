@@ -29,18 +29,22 @@ flow (Prandtl), ``(8/7) U eta^(1/7)``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..particles import FLUID, ParticleState
+from .interface import BoundaryCondition, add_dirichlet
 
 PROFILES = ("uniform", "parabolic", "power_law")
 
 
-@dataclass(frozen=True)
-class Inflow:
-    """The inlet buffer (module docstring).
+@dataclass(eq=False)
+class Inflow(BoundaryCondition):
+    """The inlet buffer (module docstring), a boundary condition: it holds its buffer's
+    particles and their pressures, drives them, mirrors free particles that cross back,
+    stores the ids of the particles the outflows remove (``storage``, oldest first; the
+    first inflow of a model takes them) and refills its buffer from them.
 
     position : x of the inlet section [m]; bed : y of the bed there (last axis) [m];
     depth : inflow depth [m]; velocity : mean inflow velocity [m/s] (> 0, along +x);
@@ -60,6 +64,13 @@ class Inflow:
     gravity_normal: float
     profile: str = "uniform"
     lateral: tuple | None = None
+    #: the ids of removed particles, oldest first, waiting to re-enter
+    storage: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64),
+                                repr=False)
+    #: how many particles it injected
+    injected: int = field(default=0, repr=False)
+
+    NAME = "inflow"
 
     def __post_init__(self):
         if self.profile not in PROFILES:
@@ -67,6 +78,7 @@ class Inflow:
                              f"{', '.join(PROFILES)}")
         if not (self.velocity > 0 and self.depth > 0 and self.layers >= 1):
             raise ValueError("an inflow needs velocity > 0, depth > 0 and layers >= 1")
+        self._crossed = None
 
     @property
     def rows_y(self) -> np.ndarray:
@@ -134,7 +146,7 @@ class Inflow:
         """Boolean (N,): the fluid particles upstream of the section (the buffer)."""
         return (state.kind == FLUID) & (state.x[:, 0] < self.position)
 
-    def drive(self, state, rows, dt: float):
+    def drive_rows(self, state, rows, dt: float):
         """Move the buffer particles ``rows`` by the profile over ``dt``, in place."""
         y = state.x[rows, -1]
         ux = self.profile_velocity(y)
@@ -150,6 +162,57 @@ class Inflow:
             state.x[back, 0] = 2.0 * self.position - state.x[back, 0]
             state.u[back, 0] = np.abs(state.u[back, 0])
         return int(back.size)
+
+    # -- the boundary condition's hooks ----------------------------------------------------
+    def held(self, state):
+        return self.upstream(state)
+
+    def drive(self, ctx):
+        """Move the buffer by its profile, and remember where the particles that passed
+        the section got to: :meth:`inject` puts their successors ``length`` behind those
+        places, on their rows."""
+        s = ctx.state
+        rows = np.flatnonzero(self.upstream(s))
+        self.drive_rows(s, rows, ctx.dt)
+        out = rows[s.x[rows, 0] >= self.position]
+        self._crossed = (s.x[out].copy(), s.u[out].copy())
+
+    def dirichlet(self, state, mask, values):
+        return add_dirichlet(state, mask, values, self.upstream(state), self.pressure)
+
+    def after_step(self, ctx):
+        self.mirror(ctx.state, np.asarray(ctx.fluid, dtype=np.int64))
+
+    def recycle(self, ids) -> bool:
+        self.storage = np.concatenate([self.storage, ids])
+        return True
+
+    def inject(self, ctx):
+        """The particles that refill the buffer behind those that passed its section this
+        step (:meth:`drive`): ids from storage, oldest first, then new ones."""
+        crossed, self._crossed = self._crossed, None
+        if crossed is None or crossed[0].shape[0] == 0:
+            return None
+        x, u = crossed
+        n = x.shape[0]
+        take = min(n, self.storage.size)
+        ids = np.concatenate([self.storage[:take], ctx.model.boundaries.mint(n - take)])
+        self.storage = self.storage[take:]
+        self.injected += n
+        return self.refill(x, u, ids)
+
+    def checkpoint(self) -> dict:
+        return {"storage": self.storage, "injected": self.injected}
+
+    def restore(self, saved: dict):
+        self.storage = np.asarray(saved.get("storage", np.zeros(0)),
+                                  dtype=np.int64).reshape(-1)
+        self.injected = int(saved.get("injected", 0))
+        self._crossed = None
+
+    def counters(self) -> dict:
+        return {"particles_injected": self.injected,
+                "particles_in_storage": int(self.storage.size)}
 
     def refill(self, x, u, ids) -> ParticleState:
         """The particles that take the places of buffer particles that passed the section

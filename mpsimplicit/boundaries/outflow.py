@@ -6,11 +6,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..particles import FLUID
+from .interface import BoundaryCondition
 
 
 @dataclass(frozen=True)
-class Outflow:
+class Outflow(BoundaryCondition):
     """Remove fluid particles with ``sign * (x[axis] - position) > 0``."""
+
+    NAME = "outflow"
 
     axis: int
     position: float

@@ -25,10 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..particles import FLUID
+from .interface import BoundaryCondition, add_dirichlet
 
 
 @dataclass(frozen=True)
-class LevelOutlet:
+class LevelOutlet(BoundaryCondition):
     """The outlet buffer (module docstring).
 
     position : x of the outlet section [m]; bed : y of the bed there [m]; depth : the
@@ -43,6 +44,8 @@ class LevelOutlet:
     l0: float
     rho: float
     gravity_normal: float
+
+    NAME = "level_outlet"
 
     def __post_init__(self):
         if not (self.depth > 0 and self.length > 0):
@@ -62,7 +65,17 @@ class LevelOutlet:
         top = self.bed + self.depth - 0.5 * self.l0
         return self.rho * self.gravity_normal * np.maximum(top - np.asarray(y), 0.0)
 
-    def drive(self, state, rows, dt: float):
+    def drive_rows(self, state, rows, dt: float):
         """Move the buffer particles ``rows`` on along x at their streamwise velocity."""
         state.u[rows, 1:] = 0.0
         state.x[rows, 0] += dt * state.u[rows, 0]
+
+    # -- the boundary condition's hooks ----------------------------------------------------
+    def held(self, state):
+        return self.downstream(state)
+
+    def drive(self, ctx):
+        self.drive_rows(ctx.state, np.flatnonzero(self.downstream(ctx.state)), ctx.dt)
+
+    def dirichlet(self, state, mask, values):
+        return add_dirichlet(state, mask, values, self.downstream(state), self.pressure)

@@ -1,15 +1,21 @@
 """Runnable, self-documenting cases, registered by name.
 
 Each case module provides ``PARAMETERS`` (its geometry), ``DEFAULTS`` (its changes to the
-solver defaults), ``build(config) -> Model``, ``estimate_particles(config) -> int`` and
-``compare(results) -> dict``; the first
-docstring line says what it is and how long it runs.
+solver defaults), ``build(config) -> Setup`` (the particles, the boundaries and a velocity
+scale), ``estimate_particles(config) -> int`` and ``compare(results) -> dict``, and may
+provide ``derived(config) -> dict``, the solver values that follow from its geometry (the
+gravity of a slope); the first docstring line says what it is and how long it runs.
 """
 from __future__ import annotations
 
-from ..parameters import SOLVER, ConfigError, validate
+from ..boundaries import Boundaries
+from ..model import Model
+from ..options import PRESETS, SOLVER, Options
+from ..parameters import ConfigError, table, validate
+from ..particles import ParticleState
 from . import (dam_break, flume, hydrostatic, incline, open_channel, poiseuille,
                porous_channel, rising_bubble)
+from .setup import Setup
 
 CASES = {m.NAME: m for m in (hydrostatic, dam_break, poiseuille, flume, incline,
                               porous_channel, rising_bubble, open_channel)}
@@ -24,9 +30,29 @@ def get_case(name: str):
 
 
 def configure(name: str, overrides: dict | None = None) -> dict:
-    """Validated full configuration of case ``name`` with ``overrides`` applied."""
+    """Validated full configuration of case ``name`` with ``overrides`` applied, and the
+    solver values its geometry sets (``derived``): the configuration a model of it runs
+    with. A derived value the overrides set to something else is an error."""
     case = get_case(name)
-    return validate(SOLVER + case.PARAMETERS, overrides or {}, case.DEFAULTS)
+    overrides = overrides or {}
+    params = SOLVER + case.PARAMETERS
+    config = validate(params, overrides, case.DEFAULTS, PRESETS)
+    derived = getattr(case, "derived", lambda c: {})(config)
+    tab = table(params)
+    for key, value in derived.items():
+        if key in overrides and tab[key].parse(overrides[key]) != value:
+            raise ConfigError(f"{key} = {overrides[key]!r} conflicts with case {name!r}: "
+                              f"its geometry sets {key} = {value!r} (leave {key} out, "
+                              f"and set the geometry)")
+        config[key] = value
+    return config
+
+
+def derived(name: str, overrides: dict | None = None) -> dict:
+    """The solver values case ``name``'s geometry sets, with ``overrides``."""
+    case = get_case(name)
+    config = validate(SOLVER + case.PARAMETERS, overrides or {}, case.DEFAULTS, PRESETS)
+    return getattr(case, "derived", lambda c: {})(config)
 
 
 def build(name: str, **overrides):
@@ -41,9 +67,16 @@ def build(name: str, **overrides):
         raise ConfigError(f"l0 = {config['l0']:g} m gives about {n:,} particles, more than "
                           f"max_particles = {config['max_particles']:,}: use a larger l0, or "
                           f"raise max_particles if you mean it")
-    return case.build(config), config
+    options = Options.from_validated(config)
+    setup = case.build(config)
+    return Model(setup.state, setup.boundaries, options,
+                 velocity_scale=setup.velocity_scale), config
 
 
 def summary(name: str) -> str:
     """First docstring line of the case."""
     return (get_case(name).__doc__ or "").strip().splitlines()[0]
+
+
+__all__ = ["CASES", "Setup", "Boundaries", "ParticleState", "get_case", "configure", "derived", "build",
+           "summary"]

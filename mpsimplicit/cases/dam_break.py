@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..boundaries import Outflow
-from ..model import Boundary, Model
-from ..parameters import solver_part, ConfigError, Parameter as P
+from ..boundaries import Boundaries, Outflow
+from ..parameters import ConfigError, Parameter as P
 from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
+from .setup import Setup
 
 NAME = "dam-break"
 PARAMETERS = [
@@ -26,7 +26,7 @@ DEFAULTS = {"l0": 0.146 / 30, "t_end": 1.0, "output_interval": 0.01}
 DATA = Path(__file__).resolve().parent.parent / "data"
 
 
-def build(config: dict) -> Model:
+def build(config: dict) -> Setup:
     l0 = config["l0"]
     L, Hc = config["column_width"], config["column_height"]
     W, Ht = config["tank_width"], config["tank_height"]
@@ -48,10 +48,10 @@ def build(config: dict) -> Model:
     t = nl * l0
     outflows = [Outflow(axis=0, position=-t, sign=-1.0), Outflow(axis=0, position=W + t)]
     pad = t + 2 * l0
-    boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
-                        domain_hi=np.array([W + pad, 3 * Ht]), outflows=outflows)
+    boundaries = Boundaries(planes, domain_lo=np.array([-pad, -pad]),
+                            domain_hi=np.array([W + pad, 3 * Ht]), conditions=outflows)
     g = float(np.linalg.norm(config["body_force"]))
-    return Model(state, boundary, solver_part(config), velocity_scale=np.sqrt(2 * g * Hc))
+    return Setup(state, boundaries, velocity_scale=np.sqrt(2 * g * Hc))
 
 
 def estimate_particles(config: dict) -> int:

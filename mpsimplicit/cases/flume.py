@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..boundaries import Outflow
-from ..model import Boundary, Model
-from ..parameters import ConfigError, Parameter as P, solver_part
-from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
+from ..boundaries import Boundaries, Outflow
+from ..probes import Probes
+from ..parameters import ConfigError, Parameter as P
+from ..particles import ParticleState, fluid_block, layers_needed, tank
+from .setup import Setup
 
 NAME = "flume"
 G = 9.81
@@ -34,7 +35,7 @@ T_PROFILE = 3.13        # dimensionless time t sqrt(g/D) of the profile comparis
 
 def _gravity(slope):
     th = np.arctan(slope)
-    return [G * np.sin(th), -G * np.cos(th)]
+    return [float(G * np.sin(th)), float(-G * np.cos(th))]
 
 
 def _check(config):
@@ -46,7 +47,12 @@ def _check(config):
                           f"{config['wall_height']} m")
 
 
-def build(config: dict) -> Model:
+def derived(config: dict) -> dict:
+    """Gravity tilted by the bed slope (coordinates follow the bed)."""
+    return {"body_force": _gravity(config["slope"])}
+
+
+def build(config: dict) -> Setup:
     _check(config)
     l0, Lf = config["l0"], config["flume_length"]
     re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
@@ -60,13 +66,11 @@ def build(config: dict) -> Model:
     state = ParticleState.concatenate([walls, water])
     t = nl * l0
     outflows = [Outflow(axis=0, position=Lf)]
-    boundary = Boundary(planes, domain_lo=np.array([-t - 2 * l0, -5.0]),
-                        domain_hi=np.array([Lf + 5.0, 3 * config["wall_height"]]),
-                        outflows=outflows)
-    cfg = dict(config)
-    cfg["body_force"] = _gravity(config["slope"])
+    boundaries = Boundaries(planes, domain_lo=np.array([-t - 2 * l0, -5.0]),
+                            domain_hi=np.array([Lf + 5.0, 3 * config["wall_height"]]),
+                            conditions=outflows)
     D = config["water_depth"]
-    return Model(state, boundary, solver_part(cfg), velocity_scale=2 * np.sqrt(G * D))
+    return Setup(state, boundaries, velocity_scale=2 * np.sqrt(G * D))
 
 
 def estimate_particles(config: dict) -> int:
@@ -90,8 +94,6 @@ def chanson(x, t, D, slope, g=G):
 
 def surface_profile(frame, l0, x_positions) -> np.ndarray:
     """Water depth above the bed at each ``x`` (gauges: top of the connected fluid)."""
-    from ..probes import Probes
-
     pr = Probes([], [[x] for x in x_positions], 2 * l0, l0, 2)
     return pr.levels(frame)
 

@@ -6,9 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Boundary, Model
-from ..parameters import solver_part, ConfigError, Parameter as P
+from ..boundaries import Boundaries
+from ..parameters import ConfigError, Parameter as P
 from ..particles import FLUID, WALL, ParticleState, fluid_block, layers_needed, tank
+from .setup import Setup
 
 NAME = "hydrostatic"
 PARAMETERS = [
@@ -21,7 +22,16 @@ PARAMETERS = [
 DEFAULTS = {"l0": 0.01, "t_end": 1.0, "output_interval": 0.02}
 
 
-def build(config: dict) -> Model:
+def derived(config: dict) -> dict:
+    """Gravity along the last axis when ``body_force`` has another dimension's count
+    (the 2D default in a 3D tank)."""
+    d = config["dim"]
+    if len(config["body_force"]) == d:
+        return {}
+    return {"body_force": [0.0] * (d - 1) + [-9.81]}
+
+
+def build(config: dict) -> Setup:
     """Tank of ``tank_width`` filled to ``water_depth``; gravity along the last axis."""
     d, l0, H = config["dim"], config["l0"], config["water_depth"]
     if H > config["tank_height"]:
@@ -35,12 +45,9 @@ def build(config: dict) -> Model:
     state = ParticleState.concatenate([walls, water])
     pad = (nl + 2) * l0
     hi = np.array(lateral + [2 * config["tank_height"]]) + pad
-    boundary = Boundary(planes, domain_lo=np.full(d, -pad), domain_hi=hi)
-    cfg = dict(config)
-    if len(cfg["body_force"]) != d:
-        cfg["body_force"] = [0.0] * (d - 1) + [-9.81]
-    g = float(np.linalg.norm(cfg["body_force"]))
-    return Model(state, boundary, solver_part(cfg), velocity_scale=np.sqrt(2 * g * H))
+    boundaries = Boundaries(planes, domain_lo=np.full(d, -pad), domain_hi=hi)
+    g = float(np.linalg.norm(config["body_force"]))
+    return Setup(state, boundaries, velocity_scale=np.sqrt(2 * g * H))
 
 
 def estimate_particles(config: dict) -> int:

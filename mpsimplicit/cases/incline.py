@@ -26,10 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Boundary, Model
-from ..parameters import Parameter as P, solver_part
+from ..boundaries import Boundaries, Periodic
+from ..metrics import profile_rrmse
+from ..parameters import Parameter as P
 from ..particles import ParticleState, fluid_block, layers_needed, plates
 from ..physics.rheology import inclined_layer
+from .setup import Setup
 
 NAME = "incline"
 G = 9.81
@@ -46,13 +48,16 @@ DEFAULTS = {"l0": 0.05 / 20, "t_end": 1.0, "output_interval": 0.05,
 
 def _gravity(angle):
     th = np.radians(angle)
-    return [G * np.sin(th), -G * np.cos(th)]
+    return [float(G * np.sin(th)), float(-G * np.cos(th))]
 
 
-def build(config: dict) -> Model:
+def derived(config: dict) -> dict:
+    """Gravity tilted by the bed angle (coordinates follow the bed)."""
+    return {"body_force": _gravity(config["angle"])}
+
+
+def build(config: dict) -> Setup:
     l0, h, length = config["l0"], config["depth"], config["length"]
-    cfg = dict(config)
-    cfg["body_force"] = _gravity(config["angle"])
     re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
     nl = layers_needed(re_max, l0)
     walls, planes = plates([length], h + (nl + 2) * l0, l0, nl)
@@ -61,10 +66,10 @@ def build(config: dict) -> Model:
     state = ParticleState.concatenate([bed, layer])
     period_len = round(length / l0) * l0
     pad = (nl + 2) * l0
-    boundary = Boundary(planes[:1], domain_lo=np.array([-pad, -pad]),
-                        domain_hi=np.array([period_len + pad, 4 * h + pad]),
-                        period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
-    return Model(state, boundary, solver_part(cfg), velocity_scale=_velocity_scale(cfg))
+    boundaries = Boundaries(planes[:1], domain_lo=np.array([-pad, -pad]),
+                            domain_hi=np.array([period_len + pad, 4 * h + pad]),
+                            conditions=[Periodic([period_len, 0.0], np.zeros(2))])
+    return Setup(state, boundaries, velocity_scale=_velocity_scale(config))
 
 
 def _velocity_scale(cfg) -> float:
@@ -96,6 +101,4 @@ def estimate_particles(config: dict) -> int:
 def compare(results) -> dict:
     """RRMSE of the fluid's along-bed velocity against the steady exact profile at every
     frame (t > 0; the flow starts from rest, so only the late frames should match)."""
-    from ..compare import profile_rrmse
-
     return profile_rrmse(results, lambda y, t, cfg: steady(y, cfg))

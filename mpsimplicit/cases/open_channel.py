@@ -39,12 +39,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..boundaries import Inflow, LevelOutlet, Outflow
-from ..model import Boundary, Model
-from ..parameters import ConfigError, Parameter as P, solver_part
-from ..particles import ParticleState, fluid_block, layers_needed, plates
+from ..boundaries import Boundaries, Inflow, LevelOutlet, Outflow
 from ..boundaries.inflow import PROFILES
-from .flume import _gravity as flume_gravity
+from ..metrics import rrmse
+from .flume import _gravity as flume_gravity, surface_profile
+from ..parameters import ConfigError, Parameter as P
+from ..particles import FLUID, ParticleState, fluid_block, layers_needed, plates
+from .setup import Setup
 
 NAME = "open_channel"
 G = 9.81
@@ -113,7 +114,12 @@ def make_inflow(config) -> Inflow:
                   gravity_normal=G * np.cos(th), profile=config["inflow_profile"])
 
 
-def build(config: dict) -> Model:
+def derived(config: dict) -> dict:
+    """Gravity along and normal to the bed."""
+    return {"body_force": flume_gravity(config["slope"])}
+
+
+def build(config: dict) -> Setup:
     l0, L = config["l0"], config["length"]
     h = config["inflow_depth"]
     if h < 3 * l0:
@@ -148,14 +154,11 @@ def build(config: dict) -> Model:
     water.u[:, 0] = inflow.profile_velocity(water.x[:, 1])
     state = ParticleState.concatenate([bed, inflow.lattice(2), water])
     pad = (nl + 2) * l0
-    boundary = Boundary(planes[:1], domain_lo=np.array([-inflow.length - pad, -1.0]),
-                        domain_hi=np.array([end + 1.0, 10 * h + 1.0]),
-                        outflows=[Outflow(axis=0, position=end)], inflows=[inflow],
-                        outlets=[] if outlet is None else [outlet])
-    cfg = dict(config)
-    cfg["body_force"] = flume_gravity(config["slope"])   # along and normal to the bed
-    return Model(state, boundary, solver_part(cfg),
-                 velocity_scale=max(inflow.max_speed, np.sqrt(G * h)))
+    boundaries = Boundaries(planes[:1], domain_lo=np.array([-inflow.length - pad, -1.0]),
+                            domain_hi=np.array([end + 1.0, 10 * h + 1.0]),
+                            conditions=[inflow, *([] if outlet is None else [outlet]),
+                                        Outflow(axis=0, position=end)])
+    return Setup(state, boundaries, velocity_scale=max(inflow.max_speed, np.sqrt(G * h)))
 
 
 def estimate_particles(config: dict) -> int:
@@ -169,8 +172,6 @@ def estimate_particles(config: dict) -> int:
 def section(frame, x0, l0, window=None):
     """The fluid particles within ``window`` (default ``l0``) of the section ``x = x0``:
     ``(y, u)`` (bed-normal height and along-bed velocity)."""
-    from ..particles import FLUID
-
     w = l0 if window is None else window
     sel = (frame.kind == FLUID) & (np.abs(frame.x[:, 0] - x0) <= w)
     return frame.x[sel, 1], frame.u[sel, 0]
@@ -191,8 +192,6 @@ def compare(results, t_from: float | None = None) -> dict:
     the inflow depth, and the discharge over the inflow's. For Nusselt's film (slope > 0,
     ``inflow_velocity = 0``) also the velocity profile against his (RRMSE) and the depth
     over his."""
-    from ..compare import rrmse
-    from .flume import surface_profile
 
     cfg = results.config
     l0, L = cfg["l0"], cfg["length"]

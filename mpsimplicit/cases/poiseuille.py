@@ -16,11 +16,13 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..model import Boundary, Model
-from ..parameters import ConfigError, solver_part, Parameter as P
+from ..boundaries import Boundaries, Periodic
+from ..metrics import profile_rrmse
+from ..parameters import ConfigError, Parameter as P
 from ..particles import ParticleState, fluid_block, layers_needed, plates
 from ..physics.multiphase import two_layer_poiseuille
 from ..physics.rheology import plane_poiseuille
+from .setup import Setup
 
 NAME = "poiseuille"
 PARAMETERS = [
@@ -36,7 +38,7 @@ DEFAULTS = {"l0": 1.0e-3 / 20, "body_force": [2.0e-4, 0.0], "t_end": 0.1,
             "output_interval": 0.01, "compressibility": 1.0e-6, "dt_max": 1.0e-3}
 
 
-def build(config: dict) -> Model:
+def build(config: dict) -> Setup:
     l0, L, length = config["l0"], config["gap"], config["length"]
     re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
     nl = layers_needed(re_max, l0)
@@ -62,9 +64,9 @@ def build(config: dict) -> Model:
     state = ParticleState.concatenate([walls, water])
     period_len = round(length / l0) * l0
     pad = (nl + 2) * l0
-    boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
-                        domain_hi=np.array([period_len + pad, L + pad]),
-                        period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
+    boundaries = Boundaries(planes, domain_lo=np.array([-pad, -pad]),
+                            domain_hi=np.array([period_len + pad, L + pad]),
+                            conditions=[Periodic([period_len, 0.0], np.zeros(2))])
     if config["rheology"] == "herschel_bulkley":
         u_max = float(steady_herschel_bulkley(np.array([L / 2]), config)[0])
     elif h > 0:
@@ -72,7 +74,7 @@ def build(config: dict) -> Model:
     else:
         u_max = abs(config["body_force"][0]) * L**2 / (8 * config["nu"]) if config["nu"] else 0
         u_max = max(u_max, abs(U))
-    return Model(state, boundary, solver_part(config), velocity_scale=u_max or None)
+    return Setup(state, boundaries, velocity_scale=u_max or None)
 
 
 def estimate_particles(config: dict) -> int:
@@ -121,8 +123,6 @@ def compare(results) -> dict:
     """RRMSE of the fluid x-velocity at every frame (t > 0) against the series solution,
     or, for a Herschel-Bulkley fluid or two layers, against the steady profile (the flow approaches it
     from rest, so only the late frames should match)."""
-    from ..compare import profile_rrmse
-
     def reference(y, t, cfg):
         if cfg.get("rheology", "newtonian") == "herschel_bulkley":
             return steady_herschel_bulkley(y, cfg)

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Boundary, Model
-from ..parameters import SOLVER, ConfigError, Parameter as P, solver_part, validate
+from ..boundaries import Boundaries, Periodic
+from ..metrics import profile_rrmse
+from ..parameters import ConfigError, Parameter as P
 from ..particles import ParticleState, fluid_block, layers_needed, plates
-from ..physics.porous import PorousMedium, channel_over_porous_bed
+from ..physics.porous import channel_over_porous_bed
+from .setup import Setup
 
 NAME = "porous_channel"
 PARAMETERS = [
@@ -40,33 +42,42 @@ DEFAULTS = {"l0": 0.105 / 42, "nu": 1.0e-4, "body_force": [1.0e-4, 0.0],
             "dt_max": 0.05, "t_end": 100.0, "output_interval": 5.0}
 
 
-def build(config: dict) -> Model:
-    l0, H, bed, length = config["l0"], config["depth"], config["bed"], config["length"]
+def _geometry(config):
+    """``(layers, period, pad, top)``: the wall layers, the periodic length, the margin
+    beyond the walls and the upper plate's height [m]."""
+    l0, H, bed = config["l0"], config["depth"], config["bed"]
     if bed >= H:
         raise ConfigError(f"bed = {bed:g} m must be below depth = {H:g} m (the clear layer "
                           f"above the bed has to hold particles)")
     re_max = max(config[k] for k in ("re_density", "re_gradient", "re_laplacian")) * l0
     nl = layers_needed(re_max, l0)
+    return nl, round(config["length"] / l0) * l0, (nl + 2) * l0, round(2 * H / l0) * l0
+
+
+def derived(config: dict) -> dict:
+    """The porous zones of the two beds, unless the zones are given; no porous model
+    without beds."""
+    if config["porous_zones"]:
+        return {}
+    _, period_len, pad, top = _geometry(config)
+    bed = config["bed"]
+    if bed > 0:
+        return {"porous_zones": [[-pad, -pad, period_len + pad, bed],
+                                 [-pad, top - bed, period_len + pad, top + pad]]}
+    return {"porous": "none"}
+
+
+def build(config: dict) -> Setup:
+    l0, H, length = config["l0"], config["depth"], config["length"]
+    nl, period_len, pad, top = _geometry(config)
     walls, planes = plates([length], 2 * H, l0, nl)
     water = fluid_block([length, 2 * H], l0)
     state = ParticleState.concatenate([walls, water])
-    period_len = round(length / l0) * l0
-    pad = (nl + 2) * l0
-    top = round(2 * H / l0) * l0
-    cfg = dict(config)
-    if not cfg["porous_zones"]:         # the beds, unless the zones are given
-        if bed > 0:
-            cfg["porous_zones"] = [[-pad, -pad, period_len + pad, bed],
-                                   [-pad, top - bed, period_len + pad, top + pad]]
-        else:
-            cfg["porous"] = "none"
-    boundary = Boundary(planes, domain_lo=np.array([-pad, -pad]),
-                        domain_hi=np.array([period_len + pad, top + pad]),
-                        period=np.array([period_len, 0.0]), period_lo=np.zeros(2))
-    model_cfg = solver_part(cfg)
-    PorousMedium.from_config(validate(SOLVER, model_cfg), 2)   # its errors first
+    boundaries = Boundaries(planes, domain_lo=np.array([-pad, -pad]),
+                            domain_hi=np.array([period_len + pad, top + pad]),
+                            conditions=[Periodic([period_len, 0.0], np.zeros(2))])
     u_max = float(steady(np.array([H]), config)[0])
-    return Model(state, boundary, model_cfg, velocity_scale=u_max or None)
+    return Setup(state, boundaries, velocity_scale=u_max or None)
 
 
 def estimate_particles(config: dict) -> int:
@@ -92,8 +103,6 @@ def compare(results) -> dict:
     """RRMSE of the fluid x-velocity against the steady exact profile at every frame (t >
     0; from rest, so only the late frames should match), and the scale ``A = f depth^2 /
     nu`` of the seed's figure."""
-    from ..compare import profile_rrmse
-
     out = profile_rrmse(results, lambda y, t, cfg: steady(y, cfg))
     cfg = results.config
     out["velocity_scale_A"] = cfg["body_force"][0] * cfg["depth"] ** 2 / cfg["nu"]

@@ -12,7 +12,7 @@ surface_tension=1.96``, a density ratio of 1000: it runs (with a warning that ra
 
 Two fluids by particle fractions (``physics/multiphase.py``) with surface tension
 (``physics/surface_tension.py``). The box is full, so the pressure is measured from its
-value at the top centre (``Boundary.pressure_reference``). ``compare()`` returns the
+value at the top centre (``boundaries/pressure_reference.py``). ``compare()`` returns the
 bubble's centroid and mean rise velocity (its particles' means) against Hysing et al.'s
 reference curves (``mpsimplicit/data``), as the RRMSE over the curves' points and the
 largest rise velocity.
@@ -21,10 +21,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model import Boundary, Model
-from ..parameters import ConfigError, Parameter as P, solver_part
+from ..boundaries import Boundaries, PressureReference
+from ..metrics import rrmse
+from ..parameters import ConfigError, Parameter as P
 from ..particles import FLUID, ParticleState, box, fluid_block, layers_needed
 from .dam_break import load_reference
+from .setup import Setup
 
 NAME = "rising_bubble"
 PARAMETERS = [
@@ -41,7 +43,7 @@ DEFAULTS = {"l0": 0.02, "rho": 1000.0, "nu": 0.01, "multiphase": "particle_fract
             "viscous_integration": "explicit", "dt_max": 0.01}  # the capillary limit sets dt
 
 
-def build(config: dict) -> Model:
+def build(config: dict) -> Setup:
     l0, W, H = config["l0"], config["box_width"], config["box_height"]
     R, centre = config["bubble_radius"], np.asarray(config["bubble_centre"], dtype=float)
     if centre.size != 2:
@@ -63,11 +65,11 @@ def build(config: dict) -> Model:
     state = ParticleState.concatenate([walls, fluid])
     pad = (nl + 2) * l0
     Wl, Hl = round(W / l0) * l0, round(H / l0) * l0
-    boundary = Boundary(planes, domain_lo=np.full(2, -pad),
-                        domain_hi=np.array([Wl, Hl]) + pad,
-                        pressure_reference=np.array([0.5 * Wl, Hl]))
+    boundaries = Boundaries(planes, domain_lo=np.full(2, -pad),
+                            domain_hi=np.array([Wl, Hl]) + pad,
+                            conditions=[PressureReference([0.5 * Wl, Hl])])
     g = float(np.linalg.norm(config["body_force"]))
-    return Model(state, boundary, solver_part(config), velocity_scale=np.sqrt(g * 2 * R))
+    return Setup(state, boundaries, velocity_scale=np.sqrt(g * 2 * R))
 
 
 def estimate_particles(config: dict) -> int:
@@ -99,8 +101,6 @@ def compare(results) -> dict:
     the reference points the run covers (the simulation interpolated to their times), the
     largest rise velocity and its time (theirs: 0.2417 m/s at 0.921 s), the centroid at
     the last reference time."""
-    from .. import compare as cmp
-
     t, yc, vc = bubble_series(results)
     out = {"t": t.tolist(), "centroid": yc.tolist(), "rise_velocity": vc.tolist()}
     for key, name, series in (("centroid", "hysing_2009_case1_centroid.csv", yc),
@@ -110,7 +110,7 @@ def compare(results) -> dict:
         if sel.sum() < 2:
             out[f"{key}_rrmse"] = float("nan")
             continue
-        out[f"{key}_rrmse"] = cmp.rrmse(np.interp(ref[sel, 0], t, series), ref[sel, 1])
+        out[f"{key}_rrmse"] = rrmse(np.interp(ref[sel, 0], t, series), ref[sel, 1])
         out[f"{key}_points"] = int(sel.sum())
     k = int(np.argmax(vc))
     out["max_rise_velocity"] = float(vc[k])

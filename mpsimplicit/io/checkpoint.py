@@ -17,8 +17,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..parameters import ConfigError
+
 FORMAT = "mpsimplicit-checkpoint"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 STATE_ARRAYS = ("x", "u", "p", "kind", "id", "dummy_source", "phase")
 
 
@@ -60,6 +62,9 @@ def write_checkpoint(path, *, case, config, time, steps, schedule, output, count
         g = f.create_group("state")
         for k in STATE_ARRAYS:
             g.create_dataset(k, data=getattr(state, k))
+        fields = g.create_group("fields")
+        for k, v in state.fields.items():
+            fields.create_dataset(k, data=v).attrs["fill"] = state.fill[k]
         g = f.create_group("model")
         for k, v in model_state.items():
             if v is None:
@@ -74,22 +79,28 @@ def read_checkpoint(path) -> Checkpoint:
     try:
         f = h5py.File(path, "r", locking=False)
     except OSError as err:
-        from ..parameters import ConfigError
-
         raise ConfigError(f"cannot open checkpoint {str(path)!r}: {err}") from None
     with f:
         if f.attrs.get("format") != FORMAT:
-            from ..parameters import ConfigError
-
             raise ConfigError(f"{path} is not an mpsimplicit checkpoint (use the "
                               f"*.checkpoint.h5 file written beside the output)")
         grp = lambda name: {k: _scalar(v) for k, v in f[name].attrs.items()}  # noqa: E731
         return Checkpoint(path, str(f.attrs["case"]), json.loads(f.attrs["config"]),
                           float(f.attrs["time"]), int(f.attrs["steps"]), grp("schedule"),
                           grp("output"), grp("counters"),
-                          {k: f["state"][k][()] for k in f["state"]},
+                          _state(f["state"]),
                           {k: f["model"][k][()] for k in f["model"]},
                           str(f.attrs["package_version"]))
+
+
+def _state(g) -> dict:
+    """The particle arrays of a checkpoint's state group, as ``ParticleState`` takes them
+    (the physics models' fields under ``fields``; version 1 files have none)."""
+    out = {k: g[k][()] for k in STATE_ARRAYS if k in g}
+    fields = g["fields"] if "fields" in g else {}
+    out["fields"] = {k: fields[k][()] for k in fields}
+    out["fill"] = {k: float(fields[k].attrs.get("fill", 0.0)) for k in fields}
+    return out
 
 
 def _scalar(v):

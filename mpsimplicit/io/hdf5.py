@@ -16,7 +16,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..parameters import ConfigError
 from ..particles import KIND_NAMES
+from .xdmf import write_xdmf
 
 FORMAT = "mpsimplicit"
 FORMAT_VERSION = 2
@@ -155,8 +157,6 @@ class HDF5Writer:
         os.replace(tmp, final)
         self._frames.append(entry)
         self._write_main()
-        from .xdmf import write_xdmf
-
         write_xdmf(self.path.with_suffix(".xdmf"), self.path.name, self._frames, self.dim)
 
     def _write_main(self):
@@ -287,8 +287,6 @@ def read(path) -> Results:
 def open_output(path, need_frames: bool = False) -> Results:
     """:func:`read` for command-line use: an unreadable file (or, with ``need_frames``, one
     without a complete frame) is a ``ConfigError`` naming it."""
-    from ..parameters import ConfigError
-
     try:
         res = read(path)
     except (OSError, ValueError) as err:

@@ -259,10 +259,12 @@ class NeighborList:
 
     def _lattice_count(self, d: int) -> int:
         """Neighbours within the cutoff on the ideal lattice of spacing ``l0``."""
-        from ..weights import ideal_lattice
-
-        pts = ideal_lattice(d, int(np.ceil(self.cutoff / self.spacing))) * self.spacing
-        return int(np.count_nonzero((pts**2).sum(axis=1) < self.cutoff**2))
+        ax = np.arange(-int(np.ceil(self.cutoff / self.spacing)),
+                       int(np.ceil(self.cutoff / self.spacing)) + 1, dtype=float)
+        grid = np.meshgrid(*([ax] * d), indexing="ij")
+        pts = np.stack([g.ravel() for g in grid], axis=1) * self.spacing
+        r2 = (pts**2).sum(axis=1)
+        return int(np.count_nonzero((r2 < self.cutoff**2) & (r2 > 0)))
 
     def pair_scratch(self) -> np.ndarray:
         """A float64 array with one element per stored pair (contents undefined), kept

@@ -39,6 +39,13 @@ class ParticleState:
         Which fluid a fluid particle belongs to with two fluids (``physics/multiphase.py``):
         0 the first (``rho``, ``nu``), 1 the second (``rho_2``, ``nu_2``); 0 for wall and
         dummy particles and in one-fluid runs.
+    fields : dict of (N,) float64
+        The physics models' per-particle arrays (``physics/interface.py``, ``Field``): an
+        eddy viscosity, an apparent viscosity, a porosity. :meth:`take` and
+        :meth:`extend` carry them with the particles; ``fill`` gives the value of
+        particles appended without them.
+    fill : dict of float
+        The value of each field for particles appended without it.
     """
 
     x: np.ndarray
@@ -48,6 +55,8 @@ class ParticleState:
     id: np.ndarray
     dummy_source: np.ndarray = field(default=None)
     phase: np.ndarray = field(default=None)
+    fields: dict = field(default_factory=dict)
+    fill: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.x = np.ascontiguousarray(self.x, dtype=np.float64)
@@ -64,6 +73,14 @@ class ParticleState:
         if self.phase is None:
             self.phase = np.zeros(n, dtype=np.int8)
         self.phase = np.ascontiguousarray(self.phase, dtype=np.int8).reshape(n)
+        self.fields = {k: np.ascontiguousarray(v, dtype=np.float64).reshape(n)
+                       for k, v in self.fields.items()}
+        self.fill = {k: float(self.fill.get(k, 0.0)) for k in self.fields}
+
+    def add_field(self, name: str, values, fill: float = 0.0):
+        """Carry ``values`` (N,) as field ``name``; appended particles get ``fill``."""
+        self.fields[name] = np.ascontiguousarray(values, dtype=np.float64).reshape(self.n)
+        self.fill[name] = float(fill)
 
     @property
     def n(self) -> int:
@@ -94,19 +111,25 @@ class ParticleState:
         # particles: 0.05 against 0.53 ms an array), and it gives the same arrays
         return ParticleState(np.take(self.x, index, axis=0), np.take(self.u, index, axis=0),
                              np.take(self.p, index), np.take(self.kind, index),
-                             np.take(self.id, index), src, np.take(self.phase, index))
+                             np.take(self.id, index), src, np.take(self.phase, index),
+                             {k: np.take(v, index) for k, v in self.fields.items()},
+                             dict(self.fill))
 
     def extend(self, other: "ParticleState") -> "ParticleState":
         """This state with ``other``'s particles appended, every id kept (an inflow's
-        new particles bring their own)."""
+        new particles bring their own); fields ``other`` lacks take their ``fill``."""
         src = np.where(other.dummy_source >= 0, other.dummy_source + self.n, -1)
+        fields = {k: np.concatenate([v, other.fields[k] if k in other.fields
+                                     else np.full(other.n, self.fill[k])])
+                  for k, v in self.fields.items()}
         return ParticleState(np.concatenate([self.x, other.x]),
                              np.concatenate([self.u, other.u]),
                              np.concatenate([self.p, other.p]),
                              np.concatenate([self.kind, other.kind]),
                              np.concatenate([self.id, other.id]),
                              np.concatenate([self.dummy_source, src]),
-                             np.concatenate([self.phase, other.phase]))
+                             np.concatenate([self.phase, other.phase]), fields,
+                             dict(self.fill))
 
     @staticmethod
     def concatenate(parts: list["ParticleState"]) -> "ParticleState":

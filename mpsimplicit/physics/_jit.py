@@ -1,4 +1,5 @@
-"""Compiled loops of the physics models (collision)."""
+"""Compiled loops of the physics models: collision, the viscous term and its implicit
+system, shifting, the rheology, porous coefficients, two fluids, the body force."""
 import numpy as np
 from numba import njit, prange
 
@@ -55,49 +56,6 @@ def copy_rows(rows, src, dst):
             dst[i, k] = src[i, k]
 
 
-@njit(cache=True, parallel=True)
-def bounce(rows, x, u, point, normal, lo, hi, depth, restitution):
-    """Reflect particles that crossed a plane wall (position mirrored, normal velocity
-    reversed with ``restitution``). Plane ``p`` applies inside the box ``lo[p]..hi[p]``
-    and to particles at most ``depth`` behind it."""
-    d = x.shape[1]
-    for r in prange(rows.size):
-        i = rows[r]
-        for p in range(point.shape[0]):
-            inside = True
-            for k in range(d):
-                if x[i, k] < lo[p, k] or x[i, k] > hi[p, k]:
-                    inside = False
-            if not inside:
-                continue
-            s = 0.0
-            for k in range(d):
-                s += (x[i, k] - point[p, k]) * normal[p, k]
-            if s >= 0.0 or s < -depth:
-                continue
-            un = 0.0
-            for k in range(d):
-                x[i, k] -= 2.0 * s * normal[p, k]
-                un += u[i, k] * normal[p, k]
-            if un < 0.0:
-                for k in range(d):
-                    u[i, k] -= (1.0 + restitution) * un * normal[p, k]
-
-
-@njit(cache=True)
-def _wall_plane(x, j, point, normal):
-    """The plane particle ``j`` lies behind, nearest first; -1 if none. Returns (k, depth)."""
-    best, depth = -1, 0.0
-    d = x.shape[1]
-    for k in range(point.shape[0]):
-        s = 0.0
-        for a in range(d):
-            s += (x[j, a] - point[k, a]) * normal[k, a]
-        if s < 0.0 and (best < 0 or -s < depth):
-            best, depth = k, -s
-    return best, depth
-
-
 KAPPA = 0.41           # von Karman constant
 E_SMOOTH = 9.8         # log-law constant of a smooth wall
 Y_PLUS_SUBLAYER = 11.53  # where u+ = y+ meets u+ = ln(E y+) / kappa
@@ -122,21 +80,6 @@ def log_law_viscosity(ut, y, nu):
         if abs(step) <= 1e-12 * us:
             break
     return max(nu, us * us * y / ut)
-
-
-@njit(cache=True)
-def wall_planes(x, kind, point, normal, plane, depth):
-    """For every wall and dummy particle ``j``: the plane it lies behind, nearest first
-    (``plane[j]``, -1 if none: it then counts as an ordinary neighbour) and its depth
-    behind it (``depth[j]``). Fluid particles get -1. One pass, so that the viscous kernel
-    does not search the planes for every wall pair."""
-    for j in range(x.shape[0]):
-        k = -1
-        dj = 0.0
-        if kind[j] != 0:
-            k, dj = _wall_plane(x, j, point, normal)
-        plane[j] = k
-        depth[j] = dj
 
 
 @njit(cache=True, parallel=True)
@@ -582,3 +525,23 @@ def normal_divergence(rows, x, normal, band, indptr, indices, period, re, wkind,
             s += t * w / r2
             sw += w
         out[i] = -d * s / sw if sw > 0.0 else 0.0
+
+
+@njit(cache=True)
+def add_body_force(rows, acc, f):
+    """``a_i += f`` for ``i`` in ``rows``."""
+    d = acc.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        for k in range(d):
+            acc[i, k] += f[k]
+
+
+@njit(cache=True)
+def add_scaled_body_force(rows, acc, f, scale):
+    """``a_i += scale_i f`` for ``i`` in ``rows`` (porous zones: ``scale = phi``)."""
+    d = acc.shape[1]
+    for r in range(rows.size):
+        i = rows[r]
+        for k in range(d):
+            acc[i, k] += scale[i] * f[k]

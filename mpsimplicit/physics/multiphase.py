@@ -41,9 +41,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import operators as ops
-from ..parameters import ConfigError
+from ..parameters import ConfigError, Parameter as P
 from ..particles import FLUID
-from . import _jit
+from ..weights import lattice_constants
+from . import _jit, surface_tension
+from .interface import Coupling, Field, PhysicsModel
+from .porous import NoPorousZones
+from .rheology import Newtonian
 
 #: the largest density ratio of the validation (the bubbles); larger ones run and warn
 DENSITY_RATIO_TESTED = 10.0
@@ -59,76 +63,221 @@ class Properties:
     mu: np.ndarray
 
 
-class TwoFluids:
-    """The two fluids: densities ``rho`` (2,), kinematic viscosities ``nu`` (2,), surface
-    tension ``sigma`` [N/m] and the fraction's radius ``re`` [m]."""
+def properties(geom, state, rho, mu, re: float, out: Properties | None = None):
+    """``C``, ``rho`` and ``mu`` of every particle at the positions of ``geom``, for the
+    two fluids' densities ``rho`` (2,) and viscosities ``mu`` (2,) and the fraction's
+    radius ``re`` [m]; into ``out``'s arrays when given."""
+    n = state.n
+    c = np.empty(n) if out is None else out.fraction
+    _jit.phase_fraction(np.arange(n, dtype=np.uint32), geom.x, state.phase, state.kind,
+                        geom.indptr, geom.indices, geom.period, re, c)
+    if out is None:
+        return Properties(c, rho[1] + c * (rho[0] - rho[1]), mu[1] + c * (mu[0] - mu[1]))
+    out.rho[:] = rho[1] + c * (rho[0] - rho[1])
+    out.mu[:] = mu[1] + c * (mu[0] - mu[1])
+    return out
 
-    def __init__(self, rho, nu, sigma: float, re: float, capillary_cfl: float = 0.1):
-        self.capillary_cfl = float(capillary_cfl)
-        self.rho = np.asarray(rho, dtype=float)
-        self.nu = np.asarray(nu, dtype=float)
-        self.mu = self.rho * self.nu
-        self.sigma = float(sigma)
-        self.re = float(re)
 
-    @classmethod
-    def from_config(cls, cfg: dict) -> "TwoFluids | None":
-        if cfg["multiphase"] == "none":
-            if cfg["surface_tension"] > 0:
-                raise ConfigError("surface_tension > 0 needs two fluids: set multiphase = "
-                                  "'particle_fraction' (surface tension acts between them)")
-            return None
-        clash = [(k, v) for k, v, off in (("pressure", cfg["pressure"], "implicit"),
-                                          ("rheology", cfg["rheology"], "newtonian"),
-                                          ("porous", cfg["porous"], "none"),
-                                          ("viscous_integration",
-                                           cfg["viscous_integration"], "auto"))
-                 if v != off and not (k == "viscous_integration" and v == "explicit")]
+SURFACE_TENSION = P("surface_tension", "float", 0.0, "N/m",
+                    "multiphase: surface tension coefficient sigma between the two fluids "
+                    "(CSF, Brackbill et al. 1992); 0: none", 0.0, group="multiphase")
+
+
+class Multiphase(PhysicsModel):
+    """The family's interface: the fluid's viscosity with an eddy viscosity, its density
+    and the viscous bound of the time step."""
+
+    def viscosity(self, ctx, nu, nu_t):
+        """``(nu_eff, nu_molecular)`` for the viscous term, from the rheology's ``(nu,
+        nu_molecular)`` and the closure's ``nu_t`` (None)."""
+        raise NotImplementedError
+
+    def density(self, ctx):
+        """The density of every particle [kg/m^3]: a number, or (N,)."""
+        raise NotImplementedError
+
+    def viscosity_bound(self, model, nu: float) -> float:
+        """The largest kinematic viscosity, given the rheology's bound ``nu``."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class OneFluid(Multiphase):
+    """One fluid (``rho``, ``nu`` or a rheology)."""
+
+    NAME = "none"
+
+    surface_tension: float = 0.0
+
+    PARAMETERS = (SURFACE_TENSION,)
+    SUMMARY = "one fluid"
+
+    def __post_init__(self):
+        if self.surface_tension > 0:
+            raise ConfigError("surface_tension > 0 needs two fluids: set multiphase = "
+                              "'particle_fraction' (surface tension acts between them)")
+
+    def check(self, model):
+        if model.state.phase.any():
+            raise ConfigError("the case gives particles a second fluid (phase 1), and "
+                              "multiphase = 'none': set multiphase = 'particle_fraction'")
+
+    def viscosity(self, ctx, nu, nu_t):
+        nu_eff, nu_molecular = nu
+        return (nu_eff if nu_t is None else nu_eff + nu_t), nu_molecular
+
+    def density(self, ctx):
+        return ctx.model.rho
+
+    def viscosity_bound(self, model, nu: float) -> float:
+        return nu
+
+
+@dataclass(frozen=True)
+class ParticleFraction(Multiphase):
+    """Two fluids by particle fractions (module docstring): the second fluid's density
+    ``rho_2`` and viscosity ``nu_2``, the surface tension ``sigma`` (CSF,
+    ``physics/surface_tension.py``), the capillary time-step factor and the fraction's
+    radius (a multiple of ``l0``)."""
+
+    NAME = "particle_fraction"
+
+    rho_2: float = 1.204
+    nu_2: float = 1.5e-5
+    surface_tension: float = 0.0
+    capillary_cfl: float = 0.1
+    re_interface: float = 3.0
+
+    PARAMETERS = (
+        P("rho_2", "float", 1.204, "kg/m^3",
+          "multiphase: density of the second fluid (phase 1; the case says which "
+          "particles)", 0.0, low_open=True, group="multiphase"),
+        P("nu_2", "float", 1.5e-5, "m^2/s",
+          "multiphase: kinematic viscosity of the second fluid", 0.0, group="multiphase"),
+        SURFACE_TENSION,
+        P("capillary_cfl", "float", 0.1, "-",
+          "multiphase with surface tension: dt <= capillary_cfl sqrt(rho_mean l0^3 / (2 pi "
+          "sigma)), Brackbill et al. (1992)'s capillary limit (its stability bound is 1; "
+          "at 0.1 the rising bubble's largest rise velocity is within 2% of that at half "
+          "the step)", 0.0, 1.0, low_open=True, group="multiphase"),
+        P("re_interface", "float", 3.0, "l0",
+          "multiphase: radius of the particle fractions and of the interface's normal and "
+          "curvature", 1.0, low_open=True, group="multiphase"),
+    )
+    SUMMARY = ("PF-MPS, Shakibaeinia & Jin 2012: density and viscosity from each "
+               "particle's neighbourhood, a variable-density PPE (physics/multiphase.py)")
+
+    def check(self, model):
+        clash = [(k, v) for k, v, ok in (
+            ("pressure", model.pressure.NAME, model.pressure.NAME == "implicit"),
+            ("rheology", model.rheology.NAME, isinstance(model.rheology, Newtonian)),
+            ("porous", model.porous.NAME, isinstance(model.porous, NoPorousZones)),
+            ("viscous_integration", "implicit", not model.viscous.implicit)) if not ok]
         if clash:
             k, v = clash[0]
             raise ConfigError(f"multiphase = 'particle_fraction' with {k} = {v!r} is not "
                               f"built: two fluids run with the implicit pressure, a "
                               f"Newtonian rheology, no porous zones and the explicit "
                               f"viscous term")
-        ratio = max(cfg["rho"], cfg["rho_2"]) / min(cfg["rho"], cfg["rho_2"])
+        fluid = model.state.kind == FLUID
+        bad = model.state.phase[~fluid] != 0
+        if bad.any():
+            raise ConfigError(f"{int(bad.sum())} wall or dummy particles have phase 1: "
+                              f"only fluid particles belong to a fluid")
+        if not np.isin(model.state.phase[fluid], (0, 1)).all():
+            raise ConfigError("particle phases must be 0 (the first fluid) or 1 (the second)")
+        if model.viscous.wall_velocity != "no_slip" and model.walls.slip.any():
+            raise ConfigError("free-slip wall planes need wall_velocity = 'no_slip'")
+        ratio = max(model.rho, self.rho_2) / min(model.rho, self.rho_2)
         if ratio > DENSITY_RATIO_TESTED:
             warnings.warn(f"two fluids with a density ratio of {ratio:.3g}: this model is "
                           f"validated up to {DENSITY_RATIO_TESTED:g} (the rising bubble and "
                           f"the static bubble); Hysing et al.'s ratio-1000 case runs, with "
-                          f"no reference to compare it with (docs/validation-findings.md, "
-                          f"item 7)", RuntimeWarning, stacklevel=3)
-        return cls((cfg["rho"], cfg["rho_2"]), (cfg["nu"], cfg["nu_2"]),
-                   cfg["surface_tension"], cfg["re_interface"] * cfg["l0"],
-                   cfg["capillary_cfl"])
+                          f"no reference to compare it with", RuntimeWarning, stacklevel=4)
 
-    def properties(self, geom, state) -> Properties:
-        """``C``, ``rho`` and ``mu`` of every particle, at the positions of ``geom``."""
-        n = state.n
-        c = np.empty(n)
-        _jit.phase_fraction(np.arange(n, dtype=np.uint32), geom.x, state.phase, state.kind,
-                            geom.indptr, geom.indices, geom.period, self.re, c)
-        rho = self.rho[1] + c * (self.rho[0] - self.rho[1])
-        mu = self.mu[1] + c * (self.mu[0] - self.mu[1])
-        return Properties(c, rho, mu)
+    def radius(self, model) -> float:
+        return self.re_interface * model.l0
 
-    def check_phases(self, state):
-        """Refuse a state whose fluid particles are all of one fluid, or which gives a
-        non-fluid particle a phase."""
-        fluid = state.kind == FLUID
-        bad = state.phase[~fluid] != 0
-        if bad.any():
-            raise ConfigError(f"{int(bad.sum())} wall or dummy particles have phase 1: "
-                              f"only fluid particles belong to a fluid")
-        if not np.isin(state.phase[fluid], (0, 1)).all():
-            raise ConfigError("particle phases must be 0 (the first fluid) or 1 (the second)")
+    def _pairs(self, model):
+        """The two fluids' densities and dynamic viscosities, (2,) each."""
+        rho = np.array([model.rho, self.rho_2])
+        return rho, rho * np.array([model.nu, self.nu_2])
 
-    def time_step_limit(self, l0: float) -> float:
+    def fields(self, model):
+        rho, mu = self._pairs(model)
+
+        def mixture(values):
+            def initial(state):       # the sharp fraction, until the first step's
+                c = np.where(state.phase == 1, 0.0, 1.0)
+                return values[1] + c * (values[0] - values[1])
+            return initial
+
+        return (Field("phase", meaning="the fluid of each particle (0 the first, 1 the "
+                      "second)"),
+                Field("fraction", 1.0, "-", "fraction of the first fluid, of the last "
+                      "step's start", initial=lambda state: np.where(state.phase == 1,
+                                                                     0.0, 1.0)),
+                Field("density", model.rho, "kg/m^3", "density of the last step's start",
+                      initial=mixture(rho)),
+                Field("mixture_mu", mu[0], "Pa s", "dynamic viscosity", output=False,
+                      initial=mixture(mu)))
+
+    def _properties(self, state) -> Properties:
+        f = state.fields
+        return Properties(f["fraction"], f["density"], f["mixture_mu"])
+
+    def prepare(self, ctx):
+        rho, mu = self._pairs(ctx.model)
+        properties(ctx.geometry(), ctx.state, rho, mu, self.radius(ctx.model),
+                   out=self._properties(ctx.state))
+
+    def _mu(self, ctx, nu_t):
+        p = self._properties(ctx.state)
+        return p.mu if nu_t is None else p.mu + p.rho * nu_t
+
+    def viscosity(self, ctx, nu, nu_t):
+        # the kernels take nu = mu / rho_0 (harmonic mean of mu), scaled by rho_0 / rho_i
+        # in add_acceleration; a turbulent nu_t adds rho_i nu_t to mu_i
+        return self._mu(ctx, nu_t) / ctx.model.rho, float(min(ctx.model.nu, self.nu_2))
+
+    def add_acceleration(self, ctx, acc):
+        """``(1 / rho_i) [sum_j mu_ij (u_j - u_i) K_ij + (grad u)^T . grad mu]``: the
+        viscous term in ``acc`` completed by its transposed part and divided by the
+        density, then the surface force."""
+        m, fluid = ctx.model, ctx.fluid
+        p = self._properties(ctx.state)
+        nu_t = m.turbulence.eddy_viscosity(ctx)
+        transposed_stress(ctx.geometry(), ctx.state.u, self._mu(ctx, nu_t) / m.rho,
+                          p.fraction, m.weight, m.c_gradient, fluid, acc)
+        acc[fluid] *= (m.rho / p.rho[fluid])[:, None]
+        if self.surface_tension > 0:
+            c_int = lattice_constants(m.weight, self.radius(m), m.l0, ctx.state.dim)
+            surface_tension.acceleration(ctx.geometry(), p.fraction,
+                                         0.5 * (m.rho + self.rho_2), self.surface_tension,
+                                         m.weight, c_int, fluid, acc)
+
+    def coupling(self, ctx):
+        # u = u* - (dt / rho_i) grad p (Shakibaeinia & Jin 2012), whose divergence pairs
+        # the mobilities as the PPE's entries do (docs/method.md)
+        rho = self._properties(ctx.state).rho
+        return Coupling(gradient_scale=ctx.model.rho / rho,
+                        density_ratio=rho / ctx.model.rho)
+
+    def density(self, ctx):
+        return self._properties(ctx.state).rho
+
+    def viscosity_bound(self, model, nu: float) -> float:
+        # mu / rho of a mixture lies between the two fluids' nu (monotone in C)
+        return float(max(model.nu, self.nu_2))
+
+    def time_step_limit(self, model) -> float:
         """``capillary_cfl`` times Brackbill et al. (1992)'s capillary limit ``sqrt(rho_mean
         l0^3 / (2 pi sigma))`` (inf without surface tension)."""
-        if self.sigma <= 0:
+        if self.surface_tension <= 0:
             return np.inf
-        return float(self.capillary_cfl
-                     * np.sqrt(self.rho.mean() * l0 ** 3 / (2.0 * np.pi * self.sigma)))
+        rho_mean = 0.5 * (model.rho + self.rho_2)
+        return float(self.capillary_cfl * np.sqrt(rho_mean * model.l0 ** 3
+                                                  / (2.0 * np.pi * self.surface_tension)))
 
 
 def transposed_stress(geom, u, mu, fraction, weight, c_grad, rows, out):

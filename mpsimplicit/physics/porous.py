@@ -42,16 +42,21 @@ Limitation: a free surface inside a zone moves with the discharge velocity, at `
 times its true speed (the pore velocity's), and the fluid a partly filled
 zone holds is counted as if it filled the pores and the matrix. The form is for saturated
 (submerged) porous beds, the seed's application. :meth:`PorousMedium.surface_inside`
-finds free-surface particles inside a zone; the step logs a warning the first time.
+finds free-surface particles inside a zone; the model warns the first time.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..parameters import ConfigError
+from ..parameters import ConfigError, Parameter as P
+from ..particles import FLUID
 from . import _jit
+from .interface import Coupling, Field, PhysicsModel
+from .rheology import Newtonian
+
 
 def ergun_forchheimer(porosity: float) -> float:
     """Ergun's Forchheimer coefficient ``c_F = 1.75 / sqrt(150 phi^3)`` (Ergun 1952, Chem.
@@ -66,53 +71,48 @@ class PorousMedium:
     overlap, the first one listed holds.
 
     zones : (Z, 2, d) lower and upper corners [m]; porosity : (Z,) phi in (0, 1];
-    permeability : (Z,) K [m^2]; forchheimer : (Z,) c_F (0: the Darcy law alone); nu :
-    kinematic viscosity [m^2/s].
+    permeability : (Z,) K [m^2]; forchheimer : (Z,) c_F (0: the Darcy law alone).
     """
 
     zones: np.ndarray
     porosity: np.ndarray
     permeability: np.ndarray
     forchheimer: np.ndarray
-    nu: float
 
     @classmethod
-    def from_config(cls, cfg: dict, dim: int) -> "PorousMedium | None":
-        model = cfg["porous"]
-        if model == "none":
-            return None
-        zones = cfg["porous_zones"]
+    def from_parameters(cls, zones, porosity, permeability, zone_porosity=(),
+                        zone_permeability=(), forchheimer=None) -> "PorousMedium":
+        """The medium of the parameters of :class:`Darcy` (``forchheimer`` None: the
+        Darcy law; 0: Ergun's coefficient)."""
         if not zones:
-            raise ConfigError(f"porous = {model!r} needs porous_zones: boxes [[x_lo, y_lo, "
-                              f"x_hi, y_hi], ...] in 2D ([x_lo, y_lo, z_lo, x_hi, y_hi, "
-                              f"z_hi] in 3D) [m]")
+            raise ConfigError("a porous model needs porous_zones: boxes [[x_lo, y_lo, x_hi, "
+                              "y_hi], ...] in 2D ([x_lo, y_lo, z_lo, x_hi, y_hi, z_hi] in "
+                              "3D) [m]")
         boxes = []
         for z in zones:
-            if len(z) != 2 * dim:
-                raise ConfigError(f"porous_zones entry {z}: a {dim}D box needs {2 * dim} "
-                                  f"numbers, the lower corner then the upper one")
+            dim = len(z) // 2
             lo, hi = np.array(z[:dim], dtype=float), np.array(z[dim:], dtype=float)
             if np.any(hi <= lo):
-                raise ConfigError(f"porous_zones entry {z}: the upper corner must exceed "
-                                  f"the lower one on every axis")
+                raise ConfigError(f"porous_zones entry {list(z)}: the upper corner must "
+                                  f"exceed the lower one on every axis")
             boxes.append((lo, hi))
+        if len({lo.size for lo, _ in boxes}) > 1:
+            raise ConfigError("porous_zones mixes 2D boxes (4 numbers) and 3D ones (6)")
         nz = len(boxes)
-        phi = _per_zone(cfg, "porosity", nz, low=0.0, high=1.0)
-        perm = _per_zone(cfg, "permeability", nz, low=0.0)
+        phi = _per_zone("porosity", porosity, zone_porosity, nz, low=0.0, high=1.0)
+        perm = _per_zone("permeability", permeability, zone_permeability, nz, low=0.0)
         if np.any(perm <= 0):
-            raise ConfigError(f"porous = {model!r} needs permeability > 0 [m^2] (e.g. "
-                              f"5.5e-7 for the seed's laminar porous bed; Kozeny-Carman "
-                              f"gives K = d^2 phi^3 / (180 (1 - phi)^2) for grains of size "
-                              f"d)")
-        if cfg["rheology"] != "newtonian":
-            raise ConfigError("porous zones with rheology = 'herschel_bulkley' are not "
-                              "built: the Darcy term needs one viscosity (use a newtonian "
-                              "fluid, or no porous zones)")
+            raise ConfigError("porous zones need permeability > 0 [m^2] (e.g. 5.5e-7 for "
+                              "the seed's laminar porous bed; Kozeny-Carman gives K = d^2 "
+                              "phi^3 / (180 (1 - phi)^2) for grains of size d)")
         c_f = np.zeros(nz)
-        if model == "darcy_forchheimer":
-            c_f = np.where(cfg["forchheimer"] > 0, cfg["forchheimer"],
-                           ergun_forchheimer(phi))
-        return cls(np.array(boxes), phi, perm, c_f, cfg["nu"])
+        if forchheimer is not None:
+            c_f = np.where(forchheimer > 0, forchheimer, ergun_forchheimer(phi))
+        return cls(np.array(boxes), phi, perm, c_f)
+
+    @property
+    def dim(self) -> int:
+        return int(self.zones.shape[2])
 
     def _zone_of(self, x) -> np.ndarray:
         """(N,) index of the first zone holding each position, -1 outside."""
@@ -132,17 +132,18 @@ class PorousMedium:
         z = self._zone_of(x)
         return np.where(z >= 0, self.porosity[np.maximum(z, 0)], 1.0)
 
-    def coefficients(self, x, u, dt: float):
+    def coefficients(self, x, u, dt: float, nu: float, out=None):
         """The step's per-particle ``(phi, D, c)``: porosity, drag rate and the pressure
         coefficient ``c = phi / (1 + dt D)`` (1 in clear fluid), ``D = nu phi / K + c_F
-        phi |u| / sqrt K``, in one compiled pass (NumPy's masks and ``where``: 0.83 ms
-        against 0.055 ms at 9,626 particles)."""
+        phi |u| / sqrt K`` for the kinematic viscosity ``nu``, in one compiled pass
+        (NumPy's masks and ``where``: 0.83 ms against 0.055 ms at 9,626 particles).
+        ``out``: three (N,) arrays to write them into."""
         n = x.shape[0]
-        phi, drag, c = np.empty(n), np.empty(n), np.empty(n)
+        phi, drag, c = out if out is not None else (np.empty(n), np.empty(n), np.empty(n))
         lo = np.ascontiguousarray(self.zones[:, 0])
         hi = np.ascontiguousarray(self.zones[:, 1])
         _jit.porous_coefficients(x, u, lo, hi, self.porosity,
-                                 self.nu * self.porosity / self.permeability,
+                                 nu * self.porosity / self.permeability,
                                  self.forchheimer * self.porosity / np.sqrt(self.permeability),
                                  float(dt), phi, drag, c)
         return phi, drag, c
@@ -154,11 +155,10 @@ class PorousMedium:
         return int(np.count_nonzero(self.inside(x[rows]))) if rows.size else 0
 
 
-def _per_zone(cfg, name, nz, low, high=None):
-    """``cfg[name]`` for every zone, or ``cfg["zone_" + name]`` (one value per zone)."""
-    values = cfg.get("zone_" + name) or []
+def _per_zone(name, value, values, nz, low, high=None):
+    """``value`` for every zone, or ``values`` (one per zone, ``zone_<name>``)."""
     if not values:
-        return np.full(nz, float(cfg[name]))
+        return np.full(nz, float(value))
     if len(values) != nz:
         raise ConfigError(f"zone_{name} has {len(values)} values for {nz} porous_zones: "
                           f"give one per zone, in the zones' order (or none, and {name} "
@@ -166,8 +166,138 @@ def _per_zone(cfg, name, nz, low, high=None):
     v = np.array(values, dtype=float)
     if np.any(v <= low) or (high is not None and np.any(v > high)):
         rng = f"{low:g} < value" + ("" if high is None else f" <= {high:g}")
-        raise ConfigError(f"zone_{name} = {values}: every value needs {rng}")
+        raise ConfigError(f"zone_{name} = {list(values)}: every value needs {rng}")
     return v
+
+
+ZONE_PARAMETERS = (
+    P("porous_zones", "boxes", [], "m",
+      "porous zones: boxes [[x_lo, y_lo, x_hi, y_hi], ...] (3D: six numbers, lower corner "
+      "then upper), fixed in space", group="porous"),
+    P("porosity", "float", 0.4, "-", "porosity phi of the porous zones", 0.0, 1.0,
+      low_open=True, group="porous"),
+    P("permeability", "float", 0.0, "m^2",
+      "permeability K of the porous zones (required with porous zones)", 0.0,
+      group="porous"),
+    P("zone_porosity", "vector", [], "-",
+      "porosity of each porous zone, in porous_zones' order (empty: porosity for all)",
+      group="porous"),
+    P("zone_permeability", "vector", [], "m^2",
+      "permeability of each porous zone, in porous_zones' order (empty: permeability for "
+      "all)", group="porous"),
+)
+FORCHHEIMER = P("forchheimer", "float", 0.0, "-",
+                "Forchheimer coefficient c_F of darcy_forchheimer (0: Ergun's 1.75 / "
+                "sqrt(150 phi^3))", 0.0, group="porous")
+#: the per-particle arrays of the step: porosity (written to output), drag rate and
+#: pressure coefficient
+FIELDS = (Field("porosity", 1.0, "-", "porosity at the step's start (1 in clear fluid)"),
+          Field("porous_drag", 0.0, "1/s", "drag rate D of the porous zones", output=False),
+          Field("porous_c", 1.0, "-", "pressure coefficient phi / (1 + dt D)",
+                output=False))
+
+
+class PorousZones(PhysicsModel):
+    """Zones of a porous medium (module docstring); :class:`Darcy` and
+    :class:`DarcyForchheimer` are its laws."""
+
+    def medium(self) -> PorousMedium:
+        raise NotImplementedError
+
+    def check(self, model):
+        pm = self.medium()
+        if pm.dim != model.state.dim:
+            raise ConfigError(f"porous_zones holds {pm.dim}D boxes ({2 * pm.dim} numbers "
+                              f"each) and this case is {model.state.dim}D: a box needs "
+                              f"{2 * model.state.dim} numbers, the lower corner then the "
+                              f"upper one")
+        if not isinstance(model.rheology, Newtonian):
+            raise ConfigError("porous zones with rheology = 'herschel_bulkley' are not "
+                              "built: the Darcy term needs one viscosity (use a newtonian "
+                              "fluid, or no porous zones)")
+
+    def fields(self, model):
+        pm = self.medium()
+        first, *rest = FIELDS
+        return (Field(first.name, first.fill, first.unit, first.meaning,
+                      initial=lambda state: pm.porosity_at(state.x)), *rest)
+
+    def prepare(self, ctx):
+        f = ctx.state.fields
+        self.medium().coefficients(ctx.state.x, ctx.state.u, ctx.dt, ctx.model.nu,
+                                   out=(f["porosity"], f["porous_drag"], f["porous_c"]))
+
+    def coupling(self, ctx):
+        f = ctx.state.fields
+        return Coupling(body_scale=f["porosity"], drag=f["porous_drag"],
+                        gradient_scale=f["porous_c"], source_scale=f["porous_c"])
+
+    def observe_surface(self, ctx, surface):
+        s = ctx.state
+        if "porous_surface" in ctx.model.warned:
+            return
+        k = self.medium().surface_inside(s.x, surface, s.kind == FLUID)
+        if k:
+            ctx.model.warned.add("porous_surface")
+            warnings.warn(f"{k} free-surface particles are inside a porous zone: this "
+                          f"porous model carries the discharge velocity, so a free surface "
+                          f"inside the medium moves at phi (the zone's porosity) times its "
+                          f"true speed, and the water it holds is not corrected for the "
+                          f"porosity (the model is meant for saturated, submerged beds; "
+                          f"docs/method.md, 'Porous media')", RuntimeWarning, stacklevel=2)
+
+
+@dataclass(frozen=True)
+class NoPorousZones(PhysicsModel):
+    """No porous zones: clear fluid everywhere."""
+
+    NAME = "none"
+
+    SUMMARY = "clear fluid"
+
+
+@dataclass(frozen=True)
+class Darcy(PorousZones):
+    """Darcy's linear resistance (module docstring), for a pore Reynolds number below
+    about 10 (seed Sec. 5.2.2)."""
+
+    NAME = "darcy"
+
+    porous_zones: tuple = ()
+    porosity: float = 0.4
+    permeability: float = 0.0
+    zone_porosity: tuple = ()
+    zone_permeability: tuple = ()
+
+    PARAMETERS = ZONE_PARAMETERS
+    SUMMARY = "linear resistance, pore Reynolds number below about 10"
+
+    def __post_init__(self):
+        object.__setattr__(self, "_medium", PorousMedium.from_parameters(
+            self.porous_zones, self.porosity, self.permeability, self.zone_porosity,
+            self.zone_permeability, self.forchheimer_coefficient()))
+
+    def forchheimer_coefficient(self):
+        return None
+
+    def medium(self) -> PorousMedium:
+        return self._medium
+
+
+@dataclass(frozen=True)
+class DarcyForchheimer(Darcy):
+    """Darcy's law with Forchheimer's quadratic term (module docstring); ``forchheimer``
+    0 takes Ergun's coefficient."""
+
+    NAME = "darcy_forchheimer"
+
+    forchheimer: float = 0.0
+
+    PARAMETERS = ZONE_PARAMETERS + (FORCHHEIMER,)
+    SUMMARY = "with the quadratic term"
+
+    def forchheimer_coefficient(self):
+        return self.forchheimer
 
 
 def _cosh_ratio(a, b):

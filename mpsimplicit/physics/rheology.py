@@ -23,20 +23,137 @@ the viscous force ``div(2 nu E)`` where ``grad nu . grad u^T`` vanishes, as in a
 unidirectional flow; elsewhere this term is left out (as in the seed). Across a wall plane
 the fluid particle's own viscosity acts.
 
-Limitations: the viscous term is explicit, so the time step obeys
-``dt <= visc_number l0^2 rho / viscosity_max`` (``Model.time_step``): the cap is a
-resolution of the unyielded region as much as a number, and a stiffer cap costs steps in
-proportion. The pressure of the yield criterion is the last step's.
+The viscous term is implicit by default (``viscous_integration = "auto"``): with an
+explicit one the time step obeys ``dt <= visc_number l0^2 rho / viscosity_max``, and a
+stiffer cap costs steps in proportion. The pressure of the yield criterion is the last
+step's.
+
+A rheology is a :class:`~.interface.PhysicsModel` that also provides ``viscosity(ctx)``,
+the kinematic viscosity of the step and the molecular viscosity of the law of the wall,
+and ``viscosity_bound(model)``, the largest viscosity any particle can take (the viscous
+limit of an explicit step); registered in ``physics/registry.py`` (``RHEOLOGY``).
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from .. import operators as ops
+from ..parameters import ConfigError, Parameter as P
 from . import _jit
+from .interface import Field, PhysicsModel
 
-RHEOLOGY = ("newtonian", "herschel_bulkley")
+
+class Rheology(PhysicsModel):
+    """The family's interface (module docstring)."""
+
+    #: whether ``viscous_integration = "auto"`` takes the implicit viscous step
+    IMPLICIT_VISCOSITY = False
+
+    def viscosity(self, ctx):
+        """``(nu, nu_molecular)``: the kinematic viscosity, a number or (N,) [m^2/s], and
+        the molecular one of the law of the wall (None: the smallest of ``nu``)."""
+        raise NotImplementedError
+
+    def viscosity_bound(self, model) -> float:
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Newtonian(Rheology):
+    """A Newtonian fluid of kinematic viscosity ``nu``."""
+
+    NAME = "newtonian"
+
+    SUMMARY = "viscosity nu"
+
+    def viscosity(self, ctx):
+        nu = ctx.model.nu
+        return nu, nu
+
+    def viscosity_bound(self, model) -> float:
+        return model.nu
+
+
+@dataclass(frozen=True)
+class HerschelBulkley(Rheology):
+    """A regularised Herschel-Bulkley fluid (module docstring); its parameters are the
+    consistency ``k`` [Pa s^n], the index ``n``, the cohesion ``tau_y`` [Pa], the friction
+    angle [deg], Papanastasiou's ``m`` [s] and the cap of the apparent viscosity [Pa s]."""
+
+    NAME = "herschel_bulkley"
+
+    hb_consistency: float = 1.0e-3
+    hb_index: float = 1.0
+    yield_stress: float = 0.0
+    friction_angle: float = 0.0
+    papanastasiou_m: float = 1000.0
+    viscosity_max: float = 0.0
+
+    PARAMETERS = (
+        P("hb_consistency", "float", 1.0e-3, "Pa s^n",
+          "herschel_bulkley: consistency k in tau = tau_y + k gdot^n", 0.0, low_open=True,
+          group="fluid"),
+        P("hb_index", "float", 1.0, "-",
+          "herschel_bulkley: flow index n (1 Bingham, < 1 shear thinning)", 0.0,
+          low_open=True, group="fluid"),
+        P("yield_stress", "float", 0.0, "Pa",
+          "herschel_bulkley: yield stress tau_y (the cohesion c with a friction angle)", 0.0,
+          group="fluid"),
+        P("friction_angle", "float", 0.0, "deg",
+          "herschel_bulkley: Mohr-Coulomb friction angle, tau_y = c + max(p, 0) tan(angle)",
+          0.0, 90.0, high_open=True, group="fluid"),
+        P("papanastasiou_m", "float", 1000.0, "s",
+          "herschel_bulkley: regularisation m of Papanastasiou (1987), mu = ... + tau_y "
+          "(1 - exp(-m gdot)) / gdot", 0.0, low_open=True, group="fluid"),
+        P("viscosity_max", "float", 0.0, "Pa s",
+          "herschel_bulkley: cap of the apparent viscosity (required); with an explicit "
+          "viscous term it limits dt <= visc_number l0^2 rho / viscosity_max", 0.0,
+          group="fluid"),
+    )
+    SUMMARY = "viscoplastic, Papanastasiou-regularised; physics/rheology.py"
+    IMPLICIT_VISCOSITY = True
+
+    def check(self, model):
+        if self.viscosity_max <= 0:
+            raise ConfigError("rheology = 'herschel_bulkley' needs viscosity_max > 0 "
+                              "[Pa s], the cap of the apparent viscosity where the fluid "
+                              "is nearly rigid: e.g. 10-1000 times the apparent "
+                              "viscosity of the sheared fluid (a larger cap costs CG "
+                              "iterations of the implicit viscous step; with "
+                              "viscous_integration = 'explicit', dt <= visc_number l0^2 "
+                              "rho / viscosity_max)")
+        if model.boundaries.holds_particles:
+            raise ConfigError("an inflow or level outlet with a non-Newtonian rheology is "
+                              "not built (the buffer's apparent viscosity is not defined): "
+                              "use rheology = 'newtonian', or periodic ends")
+
+    def fields(self, model):
+        cap = self.viscosity_max / model.rho
+        # wall and dummy particles keep the cap (a wall plane's pairs take the fluid
+        # particle's own viscosity); fluid rows are renewed at every step's start
+        return (Field("nu_app", cap, "m^2/s",
+                      "apparent viscosity of the non-Newtonian rheology, mu_app / rho"),)
+
+    def prepare(self, ctx):
+        m = ctx.model
+        fluid = ctx.fluid
+        ctx.strain = ops.strain_rate(ctx.geometry(), ctx.state.u, m.weight, m.c_gradient,
+                                     rows=fluid, wall_mirror=ctx.wall_mirror())
+        apparent_viscosity(ctx.strain, ctx.state.p, fluid, ctx.state.fields["nu_app"],
+                           rho=m.rho, consistency=self.hb_consistency, index=self.hb_index,
+                           yield_stress=self.yield_stress,
+                           friction_angle=self.friction_angle,
+                           regularisation=self.papanastasiou_m,
+                           viscosity_max=self.viscosity_max)
+
+    def viscosity(self, ctx):
+        return ctx.state.fields["nu_app"], None
+
+    def viscosity_bound(self, model) -> float:
+        return self.viscosity_max / model.rho
 
 
 def apparent_viscosity(gdot, p, rows, out, *, rho: float, consistency: float,

@@ -28,12 +28,15 @@ The wall stress is a second named choice (``wall_friction``, with ``no_slip`` wa
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 
 from .. import operators as ops
+from ..boundaries._jit import wall_planes
 from ..errors import BlowUpError
-from ..parameters import ConfigError
+from ..parameters import ConfigError, Parameter as P
 from ..weights._jit import pair_laplacian_kernel
 from . import _jit
 
@@ -49,6 +52,122 @@ VISCOUS_INTEGRATION = ("auto", "explicit", "implicit")
 VISCOUS_OPERATORS = ("pair", "gradient_corrected")
 
 
+@dataclass(frozen=True)
+class ViscousTerm:
+    """The viscous term of the momentum equation: the wall velocity it sees, the wall
+    stress, the operator and the time integration (module docstring). ``implicit`` is
+    the integration ``viscous_integration`` resolves to (``auto``: implicit for a
+    rheology that asks for it)."""
+
+    wall_velocity: str = "no_slip"
+    wall_friction: str = "laminar"
+    viscous_operator: str = "pair"
+    viscous_integration: str = "auto"
+    implicit: bool = False
+
+    PARAMETERS = (
+        P("wall_velocity", "str", "no_slip", "-",
+          "wall velocity in the viscous term: no_slip (Morris et al. 1997 mirror, zero at "
+          "the wall surface) or zero (wall particles at rest, original MPS)",
+          choices=WALL_VELOCITY, group="fluid"),
+        P("wall_friction", "str", "laminar", "-",
+          "wall stress with no_slip walls: laminar (viscous stress of the resolved "
+          "profile) or log_law (smooth-wall law of the wall, Launder & Spalding 1974, for "
+          "turbulent flows whose wall layer the spacing does not resolve)",
+          choices=WALL_FRICTION, group="fluid"),
+        P("viscous_operator", "str", "pair", "-",
+          "viscous Laplacian: pair (the plain MPS pair sum) or gradient_corrected (each "
+          "pair less its first-order term, Fatehi & Manzari 2011: exact for linear "
+          "velocity fields on disordered particles; no-slip or resting walls)",
+          choices=VISCOUS_OPERATORS, group="fluid"),
+        P("viscous_integration", "str", "auto", "-",
+          "viscous term in time: explicit (dt <= visc_number l0^2 / nu), implicit "
+          "(backward Euler, a CG solve per component, no viscous limit) or auto (implicit "
+          "for a non-Newtonian rheology, else explicit)", choices=VISCOUS_INTEGRATION,
+          group="fluid"),
+    )
+
+    def check(self, model):
+        slip = bool(model.walls.slip.any())
+        if self.implicit and self.wall_friction != "laminar":
+            raise ConfigError(f"wall_friction = {self.wall_friction!r} needs the explicit "
+                              "viscous term: set viscous_integration = 'explicit' (or "
+                              "wall_friction = 'laminar')")
+        if self.implicit and slip:
+            raise ConfigError("free-slip wall planes need the explicit viscous term: set "
+                              "viscous_integration = 'explicit'")
+        if self.viscous_operator != "pair" and slip:
+            raise ConfigError(f"viscous_operator = {self.viscous_operator!r} needs no-slip "
+                              "walls: a free-slip plane mirrors the tangential velocity, "
+                              "which the correction's gradient does not follow; use "
+                              "viscous_operator = 'pair'")
+        if self.wall_friction != "laminar" and self.wall_velocity != "no_slip":
+            raise ConfigError(f"wall_friction = {self.wall_friction!r} needs wall_velocity "
+                              f"= 'no_slip' (got {self.wall_velocity!r}): the wall function "
+                              "acts through the no-slip wall terms")
+
+    def acceleration(self, ctx):
+        """The fluid rows' acceleration (N, d) of the viscous term, the physics models'
+        terms and the body force, and the drag rate the prediction has still to apply
+        (None when there is none or the implicit step took it)."""
+        return self._implicit(ctx) if self.implicit else self._explicit(ctx)
+
+    def _surface(self, ctx):
+        """The free surface at the step's start for the corrected operator, which keeps
+        the pair sum beside it; None for the pair sum."""
+        return None if self.viscous_operator == "pair" else ctx.model.surface.at_start(ctx)
+
+    def _explicit(self, ctx):
+        m, fluid = ctx.model, ctx.fluid
+        acc = np.zeros_like(m.state.u)
+        nu, nu_molecular = m.viscosity(ctx)
+        if np.ndim(nu) or nu > 0:
+            acceleration(m.geometry(), m.state.u, nu, m.weight, m.c_laplacian, fluid, acc,
+                         kind=m.state.kind, walls=m.walls, wall_velocity=self.wall_velocity,
+                         d_min=0.5 * m.l0, lap_kind=m.lap_kind, lap_coef=m.lap_coef,
+                         wall_friction=self.wall_friction, nu_molecular=nu_molecular,
+                         operator=self.viscous_operator, surface=self._surface(ctx))
+        for p in m.physics:
+            p.add_acceleration(ctx, acc)
+        cp = ctx.coupling
+        if cp.body_scale is None:
+            _jit.add_body_force(fluid, acc, m.body_force)
+        else:
+            _jit.add_scaled_body_force(fluid, acc, m.body_force, cp.body_scale)
+        return acc, cp.drag
+
+    def _implicit(self, ctx):
+        """Backward Euler on the velocity the body force and the last pressure gradient
+        leave, the gradient then handed back for the projection. With the body force
+        alone in the solve, a stiff viscosity damps near the walls the part of dt f that
+        the pressure balances (gravity's normal component), and the PPE then finds too
+        little pressure there (5-8% low at the bed of the viscoplastic incline). A
+        coupling's body scale and drag (porous zones) enter the solve."""
+        m, fluid = ctx.model, ctx.fluid
+        acc = np.zeros_like(m.state.u)
+        nu, _ = m.viscosity(ctx)
+        grad = ops.gradient(m.geometry(), m.state.p, m.weight, m.c_gradient, rows=fluid,
+                            minimum=True, variant=m.gradient)[fluid] / m.rho
+        force, drag = m.body_force - grad, None
+        cp = ctx.coupling
+        if cp.body_scale is not None:
+            force = cp.body_scale[fluid][:, None] * force
+        if cp.drag is not None:
+            drag = ctx.dt * cp.drag[fluid]
+        implicit_acceleration(m.geometry(), m.state.u, nu, m.weight, m.c_laplacian, fluid,
+                              m.state.kind, m.walls, ctx.dt, force, acc,
+                              wall_velocity=self.wall_velocity, d_min=0.5 * m.l0,
+                              lap_kind=m.lap_kind, lap_coef=m.lap_coef,
+                              mirror=ctx.wall_mirror(), drag=drag,
+                              operator=self.viscous_operator, surface=self._surface(ctx))
+        # handed back as the projection will take it off (damped by a drag)
+        acc[fluid] += (grad if cp.gradient_scale is None
+                       else cp.gradient_scale[fluid][:, None] * grad)
+        for p in m.physics:
+            p.add_acceleration(ctx, acc)
+        return acc, None
+
+
 def wall_mirror(x, kind, walls, wall_velocity: str, d_min: float):
     """The no-slip wall extension for the strain rate (``operators.strain_rate``'s
     ``wall_mirror``), or None where the walls carry their own velocity (``"zero"``, or no
@@ -58,7 +177,7 @@ def wall_mirror(x, kind, walls, wall_velocity: str, d_min: float):
     n = x.shape[0]
     plane = np.empty(n, dtype=np.int64)
     depth = np.empty(n)
-    _jit.wall_planes(x, kind, walls.point, walls.normal, plane, depth)
+    wall_planes(x, kind, walls.point, walls.normal, plane, depth)
     return plane, depth, walls, d_min
 
 
@@ -93,43 +212,52 @@ def acceleration(geom, u, nu, weight, c_lap, rows, out, kind=None, walls=None,
     variable = np.ndim(nu) > 0
     mu = np.asarray(nu, dtype=float) if variable else np.zeros(1)
     if no_slip or corrected:
-        rows = np.asarray(rows, dtype=np.uint32)
-        if no_slip:
-            plane = np.empty(n, dtype=np.int64)
-            depth = np.empty(n)
-            _jit.wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
-            point, normal, wall_u, slip = walls.point, walls.normal, walls.velocity, walls.slip
-            mirror = (plane, depth, walls, d_min)
-        else:
-            plane, depth = np.full(n, -1, dtype=np.int64), np.zeros(n)
-            point, normal, wall_u = np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d))
-            slip, mirror = np.zeros(0, dtype=np.bool_), None
-        if corrected:
-            if np.any(slip):
-                raise ConfigError("viscous_operator = 'gradient_corrected' needs no-slip "
-                                  "walls: a free-slip plane mirrors the tangential "
-                                  "velocity, which its gradient does not follow; use "
-                                  "viscous_operator = 'pair'")
-            grad = ops.velocity_gradient(geom, u, weight, c_lap, rows=rows,
-                                         wall_mirror=mirror)
-        else:
-            grad = np.zeros(1)
-        surface = (np.zeros(n, dtype=np.bool_) if surface is None
-                   else np.asarray(surface, dtype=np.bool_))
-        kval = geom.pair_scratch()
-        pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
-                              weight.code, int(lap_kind), kval)
-        _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices,
-                             kval, coef, point, normal, float(d_min), mu,
-                             variable, log_law, float(nu_molecular),
-                             1.0 if variable else float(nu), out, wall_u, slip,
-                             geom.period, grad, surface, bool(correction_only))
+        _wall_pair_sum(geom, u, nu, mu, weight, c_lap, rows, out, kind, walls, bool(no_slip),
+                       corrected, d_min, lap_kind, coef, log_law, nu_molecular, surface,
+                       correction_only)
         return out
     ops.laplacian(geom, u, weight, c_lap, rows=rows, out=out, kind=lap_kind, coef=coef,
                   mu=mu if variable else None)
     if not variable:
         out[rows] *= nu
     return out
+
+
+def _wall_pair_sum(geom, u, nu, mu, weight, c_lap, rows, out, kind, walls, no_slip: bool,
+                   corrected: bool, d_min, lap_kind, coef, log_law, nu_molecular, surface,
+                   correction_only):
+    """:func:`acceleration` through the kernel with the wall planes (the no-slip
+    extension, the law of the wall) and the first-order correction."""
+    n, d = geom.x.shape
+    variable = np.ndim(nu) > 0
+    rows = np.asarray(rows, dtype=np.uint32)
+    if no_slip:
+        plane = np.empty(n, dtype=np.int64)
+        depth = np.empty(n)
+        wall_planes(geom.x, kind, walls.point, walls.normal, plane, depth)
+        point, normal, wall_u, slip = walls.point, walls.normal, walls.velocity, walls.slip
+        mirror = (plane, depth, walls, d_min)
+    else:
+        plane, depth = np.full(n, -1, dtype=np.int64), np.zeros(n)
+        point, normal, wall_u = np.zeros((0, d)), np.zeros((0, d)), np.zeros((0, d))
+        slip, mirror = np.zeros(0, dtype=np.bool_), None
+    grad = np.zeros(1)
+    if corrected:
+        if np.any(slip):
+            raise ConfigError("viscous_operator = 'gradient_corrected' needs no-slip "
+                              "walls: a free-slip plane mirrors the tangential velocity, "
+                              "which its gradient does not follow; use viscous_operator = "
+                              "'pair'")
+        grad = ops.velocity_gradient(geom, u, weight, c_lap, rows=rows, wall_mirror=mirror)
+    surface = (np.zeros(n, dtype=np.bool_) if surface is None
+               else np.asarray(surface, dtype=np.bool_))
+    kval = geom.pair_scratch()
+    pair_laplacian_kernel(rows, geom.x, geom.indptr, geom.indices, geom.period, c_lap.re,
+                          weight.code, int(lap_kind), kval)
+    _jit.viscous_no_slip(rows, geom.x, u, plane, depth, geom.indptr, geom.indices, kval,
+                         coef, point, normal, float(d_min), mu, variable, log_law,
+                         float(nu_molecular), 1.0 if variable else float(nu), out, wall_u,
+                         slip, geom.period, grad, surface, bool(correction_only))
 
 
 def implicit_system(geom, u, nu, weight, c_lap, rows, kind, walls, dt: float, body_force,

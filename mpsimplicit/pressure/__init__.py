@@ -1,1 +1,2 @@
-"""Pressure models. ``implicit``: the semi-implicit PPE of Koshizuka & Oka (1996)."""
+"""Pressure models: ``implicit/`` (the PPE: source term, assembly, AMG-CG) and
+``weakly_compressible`` (the Tait equation of state); registered in ``registry.py``."""

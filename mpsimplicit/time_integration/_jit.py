@@ -1,5 +1,5 @@
-"""Compiled per-particle updates of the step (prediction, correction, body force, the
-largest speed).
+"""Compiled per-particle updates of the step (prediction, correction, the largest
+speed).
 
 Written as NumPy on index arrays (``u[rows] += dt * acc[rows]``) each update gathers,
 computes into temporaries and scatters back: at 43k particles the prediction and the
@@ -31,16 +31,6 @@ def correct(rows, u, x, grad, u_star, c, dt):
         for k in range(d):
             u[i, k] -= c * grad[i, k]
             x[i, k] += dt * (u[i, k] - u_star[i, k])
-
-
-@njit(cache=True)
-def add_body_force(rows, acc, f):
-    """``a_i += f`` for ``i`` in ``rows``."""
-    d = acc.shape[1]
-    for r in range(rows.size):
-        i = rows[r]
-        for k in range(d):
-            acc[i, k] += f[k]
 
 
 @njit(cache=True)
@@ -83,13 +73,3 @@ def correct_scaled(rows, u, x, grad, u_star, scale, c, dt):
         for k in range(d):
             u[i, k] -= ci * grad[i, k]
             x[i, k] += dt * (u[i, k] - u_star[i, k])
-
-
-@njit(cache=True)
-def add_scaled_body_force(rows, acc, f, scale):
-    """``a_i += scale_i f`` for ``i`` in ``rows`` (porous zones: ``scale = phi``)."""
-    d = acc.shape[1]
-    for r in range(rows.size):
-        i = rows[r]
-        for k in range(d):
-            acc[i, k] += scale[i] * f[k]

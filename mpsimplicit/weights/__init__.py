@@ -8,6 +8,7 @@ Notation: ``re`` is the effective radius, given in the case configuration as a m
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,6 +80,7 @@ def ideal_lattice(dim: int, extent: int) -> np.ndarray:
     return pts[np.any(pts != 0, axis=1)]
 
 
+@functools.lru_cache(maxsize=256)
 def lattice_constants(weight: WeightFunction, re: float, l0: float, dim: int) -> LatticeConstants:
     """``n0``, ``lambda`` and the neighbour count for radius ``re`` [m] at spacing ``l0`` [m]."""
     if re <= l0:
@@ -108,6 +110,7 @@ def laplacian_kernel(weight: WeightFunction, r, re, lkind: int) -> np.ndarray:
                      for v in r.ravel()]).reshape(r.shape)
 
 
+@functools.lru_cache(maxsize=256)
 def laplacian_coefficient(weight: WeightFunction, re: float, l0: float, dim: int,
                           lkind: int) -> tuple[float, float]:
     """``(coef, published)``: the factor that makes ``coef sum_j (phi_j - phi_i) K_ij`` exact

@@ -1,8 +1,8 @@
-"""Implicit (semi-implicit MPS) pressure: free surface, source term, assembly, AMG-CG."""
+"""Implicit (semi-implicit MPS) pressure: source term, assembly, AMG-CG, the projection."""
 from .assembly import PPESystem, assemble
-from .free_surface import detect as detect_free_surface, hydrostatic_surface_values
+from .projection import ImplicitPressure
 from .solver import AMGCG, SolveResult, Truncation, truncated
 from .source import SOURCES, SourceInputs
 
-__all__ = ["assemble", "truncated", "Truncation", "PPESystem", "detect_free_surface", "hydrostatic_surface_values", "AMGCG", "SolveResult", "SOURCES",
-           "SourceInputs"]
+__all__ = ["assemble", "truncated", "Truncation", "PPESystem", "AMGCG", "SolveResult",
+           "SOURCES", "SourceInputs", "ImplicitPressure"]

@@ -11,7 +11,6 @@ cluster touches a Dirichlet (surface) particle.
 import numpy as np
 from numba import njit, prange
 
-from ...neighbors._jit import disp_vector
 
 
 #: ``code[j]`` of a particle that is no unknown: a surface (Dirichlet) particle, which adds
@@ -131,31 +130,3 @@ def dirichlet_rhs(rows, indptr, indices, kval, coef, known, out):
         out[r] = coef * acc
 
 
-@njit(cache=True, parallel=True)
-def hydrostatic_surface_values(rows, x, indptr, indices, period, re, force, depth, rho, out):
-    """``out[r]`` for surface particle ``i = rows[r]``: the hydrostatic pressure
-    ``rho[i] depth max(0, -f . n_i)`` of a layer ``depth`` thick above it, ``f`` the body
-    force per unit mass (three components, the third 0 in 2D) and ``n_i`` the unit
-    outward normal, minus the sum of the unit
-    vectors to its neighbours within ``re`` (every kind: walls support a particle as
-    fluid does). Zero where those vectors cancel (no side is open)."""
-    re2 = re * re
-    for r in prange(rows.size):
-        i = rows[r]
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            dx, dy, dz = disp_vector(x, i, indices[q], period)
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 < re2 and r2 > 0.0:
-                inv = 1.0 / np.sqrt(r2)
-                s0 += dx * inv
-                s1 += dy * inv
-                s2 += dz * inv
-        mag = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
-        if mag < 1e-9:
-            out[r] = 0.0
-            continue
-        fn = -(force[0] * s0 + force[1] * s1 + force[2] * s2) / mag    # f . n (s2 = 0 in 2D)
-        out[r] = rho[i] * depth * max(0.0, -fn)

@@ -65,8 +65,7 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     """
     ws = Workspace() if workspace is None else workspace
     in_ppe = kind != DUMMY
-    is_unknown = in_ppe & ~surface
-    rows = np.flatnonzero(is_unknown).astype(np.int64)
+    rows = np.flatnonzero(in_ppe & ~surface).astype(np.int64)
     m = rows.size
     if m >= int(_jit.DIRICHLET):
         raise ValueError(f"{m} PPE unknowns exceed the assembly's 32-bit unknown codes")
@@ -86,23 +85,8 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     if density_ratio is not None:
         _jit.scale_pairs_by_density(rows32, neighbors.indptr, neighbors.indices,
                                     np.asarray(density_ratio, dtype=np.float64), kval)
-    # the rows' lengths first, then one pass over the pairs into the packed CSR arrays
-    row_nnz = ws.get("row_nnz", m, np.int64)
-    kept_nnz = ws.get("kept_nnz", m, np.int64)
-    floor = np.inf if amg_floor is None else float(amg_floor)
-    _jit.count_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, row_nnz,
-                    float(coef), floor, kept_nnz)
-    start = ws.get("row_start", m + 1, np.int64)
-    start[0] = 0
-    np.cumsum(row_nnz, out=start[1:])
-    nnz = int(start[-1])
-    # 32-bit matrix indices unless the entries overflow them
-    index = np.int32 if nnz < 2**31 else np.int64
-    a_indices = ws.get("indices", nnz, index)
-    a_data = ws.get("data", nnz, np.float64)
-    diagonal = np.empty(m)
-    _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, float(coef),
-                   float(shift), start, a_indices, a_data, diagonal)
+    start, index, a_indices, a_data, diagonal, kept_nnz = _fill(
+        rows32, neighbors, code, kval, float(coef), float(shift), amg_floor, ws)
     rhs = None
     if dirichlet_values is not None:
         known = np.where(surface & in_ppe, np.asarray(dirichlet_values, dtype=np.float64),
@@ -115,3 +99,26 @@ def assemble(x, neighbors, kind, surface, weight, c, shift: float = 0.0, kind_la
     A.has_sorted_indices = True
     return PPESystem(A, rows, unknown, diagonal=diagonal,
                      kept_nnz=None if amg_floor is None else kept_nnz, dirichlet_rhs=rhs)
+
+
+def _fill(rows32, neighbors, code, kval, coef, shift, amg_floor, ws):
+    """The rows' lengths first, then one pass over the pairs into the packed CSR arrays:
+    ``(row_start, index dtype, indices, data, diagonal, kept_nnz)``."""
+    m = rows32.size
+    row_nnz = ws.get("row_nnz", m, np.int64)
+    kept_nnz = ws.get("kept_nnz", m, np.int64)
+    floor = np.inf if amg_floor is None else float(amg_floor)
+    _jit.count_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, row_nnz, coef,
+                    floor, kept_nnz)
+    start = ws.get("row_start", m + 1, np.int64)
+    start[0] = 0
+    np.cumsum(row_nnz, out=start[1:])
+    nnz = int(start[-1])
+    # 32-bit matrix indices unless the entries overflow them
+    index = np.int32 if nnz < 2**31 else np.int64
+    a_indices = ws.get("indices", nnz, index)
+    a_data = ws.get("data", nnz, np.float64)
+    diagonal = np.empty(m)
+    _jit.fill_rows(rows32, neighbors.indptr, neighbors.indices, code, kval, coef, shift,
+                   start, a_indices, a_data, diagonal)
+    return start, index, a_indices, a_data, diagonal, kept_nnz

@@ -266,12 +266,29 @@ class Hierarchy:
         if len(self.levels) == 1:                  # the coarse level alone: a new inverse
             return Hierarchy(levels=[Level(_canonical(sp.csr_matrix(H)) if H is not None
                                            else truncated(A, floor, kept_nnz))])
-        ws = self._workspace
-        src = H if H is not None else A
-        n = src.shape[0]
+        n = (H if H is not None else A).shape[0]
+        a, upper, diag = self._finest(n, H, A, floor, kept_nnz)
         sizes = self.sizes.copy()
         sizes[0] = n
-        # the coarser levels' diagonals and upper bounds are kept as they are
+        ws = self._workspace
+        slot = np.asarray(slot, dtype=np.int64)
+        nnz = int(self._p0_lengths[slot[slot >= 0]].sum())
+        p = _packed_with_first(self._p, n, nnz, ws, "p")
+        r = _packed_with_first(self._r, self.levels[0].P.shape[1], nnz, ws, "r")
+        _pcg.rekey_prolongation(self._p0, self._r0, slot,
+                                (p[0][:n + 1].view(np.int64), p[1][:nnz], p[2][:nnz]),
+                                (r[0][:int(self.sizes[1]) + 1].view(np.int64), r[1][:nnz],
+                                 r[2][:nnz]))
+        new = object.__new__(Hierarchy)
+        new._workspace = None
+        new._assemble(None, sizes, a, r, p, upper, diag, self.coarse_inv)
+        return new
+
+    def _finest(self, n, H, A, floor, kept_nnz):
+        """The renewed finest level's packed matrix arrays (``H``, or ``A`` truncated at
+        ``floor``) and every level's diagonals and upper bounds (the coarser levels' kept
+        as they are), in the workspace: ``(a, upper, diag)``."""
+        ws = self._workspace
         keep = slice(int(self.v_off[1]), None)
         upper = ws.get("upper", n + self._upper[keep].size, np.uint64)
         diag = ws.get("diag", upper.size, np.float64)
@@ -285,28 +302,16 @@ class Hierarchy:
             a[2][:H.nnz] = H.data
             _pcg.diagonal_split(a[0][:n + 1], a[1][:H.nnz], a[2][:H.nnz], upper[:n],
                                 diag[:n])
-        else:
-            made = {}
+            return a, upper, diag
+        made = {}
 
-            def place(nnz):             # the finest level's places in the packed arrays
-                made["a"] = packed = _packed_with_first(self._a, n, nnz, ws, "a")
-                return packed[0][:n + 1].view(np.int64), packed[1][:nnz], packed[2][:nnz]
+        def place(nnz):                 # the finest level's places in the packed arrays
+            made["a"] = packed = _packed_with_first(self._a, n, nnz, ws, "a")
+            return packed[0][:n + 1].view(np.int64), packed[1][:nnz], packed[2][:nnz]
 
-            _truncate(A, floor, ws.get("row_nnz", n, np.int64), place,
-                      upper[:n].view(np.int64), diag[:n], kept_nnz)
-            a = made["a"]
-        slot = np.asarray(slot, dtype=np.int64)
-        nnz = int(self._p0_lengths[slot[slot >= 0]].sum())
-        p = _packed_with_first(self._p, n, nnz, ws, "p")
-        r = _packed_with_first(self._r, self.levels[0].P.shape[1], nnz, ws, "r")
-        _pcg.rekey_prolongation(self._p0, self._r0, slot,
-                                (p[0][:n + 1].view(np.int64), p[1][:nnz], p[2][:nnz]),
-                                (r[0][:int(self.sizes[1]) + 1].view(np.int64), r[1][:nnz],
-                                 r[2][:nnz]))
-        new = object.__new__(Hierarchy)
-        new._workspace = None
-        new._assemble(None, sizes, a, r, p, upper, diag, self.coarse_inv)
-        return new
+        _truncate(A, floor, ws.get("row_nnz", n, np.int64), place, upper[:n].view(np.int64),
+                  diag[:n], kept_nnz)
+        return made["a"], upper, diag
 
     @classmethod
     def smoother_blocks(cls, sizes) -> np.ndarray:

@@ -9,22 +9,16 @@ number is the relative RMS error ``sqrt(sum |err|^2 / sum |exact|^2)``. The Lapl
 are also measured in the viscous term's gradient-corrected form (``+gc``: each pair less
 its first-order term, Fatehi & Manzari 2011).
 
-    python -m mpsimplicit.operators.accuracy          # the Markdown table of docs/operators.md
+    python -m mpsimplicit.accuracy          # the Markdown table of docs/operators.md
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..neighbors import NeighborList
-from ..weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
-from . import Geometry, gradient, laplacian
-
-
-def acceleration(*args, **kw):
-    """``physics.viscosity.acceleration`` (imported late: physics imports operators)."""
-    from ..physics.viscosity import acceleration as viscous
-
-    return viscous(*args, **kw)
+from .neighbors import NeighborList
+from .operators import Geometry, gradient, laplacian
+from .physics.viscosity import acceleration
+from .weights import LAPLACIANS, get_weight, lattice_constants, laplacian_coefficient
 
 GRADIENT_VARIANTS = ("koshizuka", "corrected", "symmetric")
 LAPLACIAN_VARIANTS = tuple(LAPLACIANS)

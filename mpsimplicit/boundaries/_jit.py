@@ -1,0 +1,96 @@
+"""Compiled loops of the boundaries: the wall planes behind each wall particle, the
+bounce of particles that crossed a wall, and the free surface's hydrostatic Dirichlet
+values."""
+import numpy as np
+from numba import njit, prange
+
+from ..neighbors._jit import disp_vector
+
+
+@njit(cache=True, parallel=True)
+def bounce(rows, x, u, point, normal, lo, hi, velocity, depth, restitution):
+    """Reflect particles that crossed a plane wall (position mirrored, the normal velocity
+    relative to the plane's ``velocity[p]`` reversed with ``restitution``). Plane ``p``
+    applies inside the box ``lo[p]..hi[p]`` and to particles at most ``depth`` behind
+    it."""
+    d = x.shape[1]
+    for r in prange(rows.size):
+        i = rows[r]
+        for p in range(point.shape[0]):
+            inside = True
+            for k in range(d):
+                if x[i, k] < lo[p, k] or x[i, k] > hi[p, k]:
+                    inside = False
+            if not inside:
+                continue
+            s = 0.0
+            for k in range(d):
+                s += (x[i, k] - point[p, k]) * normal[p, k]
+            if s >= 0.0 or s < -depth:
+                continue
+            un = 0.0
+            for k in range(d):
+                x[i, k] -= 2.0 * s * normal[p, k]
+                un += (u[i, k] - velocity[p, k]) * normal[p, k]
+            if un < 0.0:
+                for k in range(d):
+                    u[i, k] -= (1.0 + restitution) * un * normal[p, k]
+
+
+@njit(cache=True)
+def _wall_plane(x, j, point, normal):
+    """The plane particle ``j`` lies behind, nearest first; -1 if none. Returns (k, depth)."""
+    best, depth = -1, 0.0
+    d = x.shape[1]
+    for k in range(point.shape[0]):
+        s = 0.0
+        for a in range(d):
+            s += (x[j, a] - point[k, a]) * normal[k, a]
+        if s < 0.0 and (best < 0 or -s < depth):
+            best, depth = k, -s
+    return best, depth
+
+
+@njit(cache=True)
+def wall_planes(x, kind, point, normal, plane, depth):
+    """For every wall and dummy particle ``j``: the plane it lies behind, nearest first
+    (``plane[j]``, -1 if none: it then counts as an ordinary neighbour) and its depth
+    behind it (``depth[j]``). Fluid particles get -1. One pass, so that the viscous kernel
+    does not search the planes for every wall pair."""
+    for j in range(x.shape[0]):
+        k = -1
+        dj = 0.0
+        if kind[j] != 0:
+            k, dj = _wall_plane(x, j, point, normal)
+        plane[j] = k
+        depth[j] = dj
+
+
+@njit(cache=True, parallel=True)
+def hydrostatic_surface_values(rows, x, indptr, indices, period, re, force, depth, rho, out):
+    """``out[r]`` for surface particle ``i = rows[r]``: the hydrostatic pressure
+    ``rho[i] depth max(0, -f . n_i)`` of a layer ``depth`` thick above it, ``f`` the body
+    force per unit mass (three components, the third 0 in 2D) and ``n_i`` the unit
+    outward normal, minus the sum of the unit
+    vectors to its neighbours within ``re`` (every kind: walls support a particle as
+    fluid does). Zero where those vectors cancel (no side is open)."""
+    re2 = re * re
+    for r in prange(rows.size):
+        i = rows[r]
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            dx, dy, dz = disp_vector(x, i, indices[q], period)
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 < re2 and r2 > 0.0:
+                inv = 1.0 / np.sqrt(r2)
+                s0 += dx * inv
+                s1 += dy * inv
+                s2 += dz * inv
+        mag = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        if mag < 1e-9:
+            out[r] = 0.0
+            continue
+        fn = -(force[0] * s0 + force[1] * s1 + force[2] * s2) / mag    # f . n (s2 = 0 in 2D)
+        out[r] = rho[i] * depth * max(0.0, -fn)
