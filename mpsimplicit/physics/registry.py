@@ -6,6 +6,7 @@ A family's option (``turbulence``, ``rheology``, ``porous``, ``multiphase``,
 """
 from __future__ import annotations
 
+from .mixing_length import MixingLength
 from .multiphase import OneFluid, ParticleFraction
 from .porous import Darcy, DarcyForchheimer, NoPorousZones
 from .rheology import HerschelBulkley, Newtonian
@@ -21,6 +22,7 @@ def _by_name(*classes) -> dict:
 TURBULENCE = _by_name(
     Laminar,                # none
     SPS,                    # Gotoh, Shibahara & Sakai (2001)
+    MixingLength,           # Prandtl (1925), van Driest (1956)
 )
 RHEOLOGY = _by_name(
     Newtonian,              # newtonian
