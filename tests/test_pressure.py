@@ -187,7 +187,7 @@ def test_reuse_rule_rebuilds_after_extra_iterations_and_low_coverage():
     b = np.random.default_rng(1).random(system.rows.size)
     solver = AMGCG(rtol=1e-8, policy="reuse", rebuild_iterations=3)
     solver.solve(system.A, b, ids=ids)
-    solver.extra_iterations = 4                      # as if stale solves had cost 4 more
+    solver.rule.extra_iterations = 4                      # as if stale solves had cost 4 more
     assert solver.solve(system.A, b, ids=ids)[1].rebuilt
     keep = np.arange(system.rows.size) % 10 != 0     # 10% of the unknowns new to it
     new_ids = ids.copy()
@@ -247,7 +247,7 @@ def test_compiled_vcycle_equals_the_level_by_level_cycle(l0, monkeypatch):
     """The compiled V-cycle with serial sweeps (three levels at l0 = 0.0025 m, a single
     dense level at 0.05 m) gives pyamg's forward/backward Gauss-Seidel cycle to rounding,
     and is a symmetric positive definite operator."""
-    from mpsimplicit.pressure.implicit.solver import Hierarchy
+    from mpsimplicit.pressure.implicit.hierarchy import Hierarchy
 
     monkeypatch.setattr(Hierarchy, "MAX_BLOCKS", 1)
     _, _, system = tank_system(l0=l0)
@@ -268,7 +268,7 @@ def test_block_smoothed_vcycle_equals_its_reference_and_is_spd():
     compiled cycle equals the same cycle written with triangular block solves, is
     symmetric positive definite, and CG with it needs no more iterations than with the
     serial sweeps."""
-    from mpsimplicit.pressure.implicit.solver import Hierarchy
+    from mpsimplicit.pressure.implicit.hierarchy import Hierarchy
 
     _, _, system = tank_system(l0=0.0025)
     h = Hierarchy(system.A)
@@ -328,7 +328,7 @@ def test_lanczos_spectral_radius_of_the_jacobi_operator():
     """``jacobi_spectral_radius`` on the 1D Laplacian, whose ``D^-1 A`` has the largest
     eigenvalue ``1 + cos(pi / (n + 1))``: a lower bound (a Ritz value), within 1%, and the
     same bits on every call (its own generator; NumPy's global state untouched)."""
-    from mpsimplicit.pressure.implicit.solver import jacobi_spectral_radius
+    from mpsimplicit.pressure.implicit.hierarchy import jacobi_spectral_radius
 
     n = 400
     A = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1]).tocsr()
@@ -347,7 +347,7 @@ def test_smoothed_aggregation_equals_pyamg_given_its_spectral_radius(monkeypatch
     import pyamg
     from pyamg.util.linalg import approximate_spectral_radius
 
-    from mpsimplicit.pressure.implicit import solver
+    from mpsimplicit.pressure.implicit import hierarchy as solver
 
     _, _, system = tank_system(l0=0.0025)
     A = sp.csr_matrix(system.A)
@@ -405,7 +405,7 @@ def test_assembly_counts_the_truncated_rows_as_the_truncation_does():
     filled matrix, on a moved cloud with a surface and at a floor between two lattice
     distances; the truncated matrix made from it equals the one made without it."""
     from mpsimplicit.pressure.implicit import truncated
-    from mpsimplicit.pressure.implicit import _pcg
+    from mpsimplicit.pressure.implicit import _amg as _pcg
     from mpsimplicit.weights import laplacian_kernel
 
     model, _, _ = tank_system(l0=0.01)
@@ -438,7 +438,7 @@ def test_renewed_hierarchy_is_its_level_by_level_cycle_and_spd():
     by particle, the old coarse levels), is symmetric positive definite, and renewing from
     ``A`` with a truncation floor gives the same cycle as from the truncated matrix."""
     from mpsimplicit.pressure.implicit import truncated
-    from mpsimplicit.pressure.implicit.solver import Hierarchy, Level
+    from mpsimplicit.pressure.implicit.hierarchy import Hierarchy, Level
 
     model, _, first = tank_system(l0=0.005)
     ids = model.state.id
@@ -505,7 +505,7 @@ def test_hierarchy_build_holds_blas_to_one_thread_and_restores_it(monkeypatch):
     the user's setting is back afterwards."""
     from threadpoolctl import threadpool_info, threadpool_limits
 
-    from mpsimplicit.pressure.implicit import solver
+    from mpsimplicit.pressure.implicit import hierarchy as solver
 
     def blas_threads():
         return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
@@ -535,7 +535,7 @@ def test_coarse_inverse_cholesky_and_singular_fallback():
     null space is the constant)."""
     import scipy.linalg
 
-    from mpsimplicit.pressure.implicit.solver import coarse_inverse
+    from mpsimplicit.pressure.implicit.hierarchy import coarse_inverse
 
     rng = np.random.default_rng(2)
     b = rng.normal(size=(60, 60))

@@ -36,6 +36,7 @@ import scipy.sparse as sp
 from .. import operators as ops
 from ..boundaries._jit import wall_planes
 from ..errors import BlowUpError
+from ..linalg import Jacobi, cg
 from ..parameters import ConfigError, Parameter as P
 from ..weights._jit import pair_laplacian_kernel
 from . import _jit
@@ -322,7 +323,7 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
     treatment (``wall_velocity``, the no-slip extension of Morris et al. 1997, taken on the
     unknown velocity); the matrix (:func:`implicit_system`) is symmetric positive
     definite, solved per component by compiled conjugate gradients with a Jacobi
-    preconditioner to ``rtol`` (from ``u`` as the first guess; ``_jit.jacobi_pcg``; 1e-8,
+    preconditioner to ``rtol`` (from ``u`` as the first guess; ``linalg.cg``; 1e-8,
     the PPE's tolerance, far below the step's O(dt) error). No
     limit on ``dt`` from the viscosity: a stiff (capped viscoplastic) viscosity costs CG
     iterations instead of steps. ``body_force``: (d,) or one row per particle of
@@ -349,12 +350,12 @@ def implicit_acceleration(geom, u, nu, weight, c_lap, rows, kind, walls, dt: flo
                                               lap_coef=lap_coef, mirror=mirror,
                                               drag=drag)
     u_rows = u[rows]
-    sol = u_rows.copy()
-    its = _jit.jacobi_pcg(start, cols, vals, rhs, sol, float(rtol), int(maxiter),
-                          np.empty((4,) + u_rows.shape))
-    if its < 0:
+    A = sp.csr_matrix((vals, cols, start), shape=(rows.size, rows.size))
+    sol, result = cg(A, rhs, u_rows, rtol=float(rtol), maxiter=int(maxiter),
+                     M=Jacobi(vals[start[:-1]]))      # the diagonal leads every row
+    if not result.converged:
         raise BlowUpError(f"the implicit viscous solve did not reach rtol = {rtol:g} in "
                           f"{maxiter} CG iterations (dt = {dt:g} s): lower viscosity_max "
                           f"or dt_max, or look for particles that left the flow")
     out[rows] = (sol - u_rows) / dt
-    return its
+    return result.iterations

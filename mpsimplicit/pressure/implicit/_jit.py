@@ -29,7 +29,7 @@ def count_rows(rows, indptr, indices, code, kval, row_nnz, coef, floor, kept_nnz
     count (0.9 ms) and the fill (a slow window).
 
     ``kept_nnz[r]`` gets the entries of row ``r`` that the AMG hierarchy's truncation at
-    ``floor`` keeps (:func:`~._pcg.truncate_count`'s count of the filled row: the
+    ``floor`` keeps (:func:`~._amg.truncate_count`'s count of the filled row: the
     diagonal and the off-diagonal entries ``coef K >= floor``, the fill's own product),
     so the renewal need not count them in a pass of its own. ``floor = inf``: no
     truncation asked (every row gets 1)."""

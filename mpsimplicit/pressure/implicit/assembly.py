@@ -27,12 +27,12 @@ class PPESystem:
     rows: np.ndarray       # (M,) particle index of each unknown
     unknown: np.ndarray    # (N,) unknown index of each particle, -1 if none
     #: optional AMG-only matrix on the same rows, a function returning it (built lazily),
-    #: or a :class:`~.solver.Truncation` of ``A``
+    #: or a :class:`~.truncation.Truncation` of ``A``
     hierarchy_matrix: object = None
     #: (M,) diagonal of ``A``, as the assembly computed it
     diagonal: np.ndarray | None = None
     #: (M,) entries of each row that the truncation at ``amg_floor`` keeps (the
-    #: assembly's count, for :class:`~.solver.Truncation`); None without a floor
+    #: assembly's count, for :class:`~.truncation.Truncation`); None without a floor
     kept_nnz: np.ndarray | None = None
     #: (M,) the right-hand side's share of Dirichlet particles with a known, non-zero
     #: pressure (``assemble(dirichlet_values=...)``), to add to ``b``; None without

@@ -21,7 +21,8 @@ from ...particles import DUMMY
 from ...weights import laplacian_coefficient, laplacian_kernel, lattice_constants
 from ..density import PredictedDensity
 from .assembly import assemble
-from .solver import AMGCG, Truncation
+from .solver import AMGCG
+from .truncation import Truncation
 from .source import SOURCES, SourceInputs
 
 

@@ -1,8 +1,5 @@
-"""Compiled preconditioned conjugate gradients with the AMG V-cycle inside.
-
-The whole solve runs in one compiled call: the PPE product, the V-cycle of every level,
-the coarse solve and the vector updates. There is no Python between iterations, and no
-array is allocated in the loop (the work vectors are passed in).
+"""Compiled sparse linear algebra: products, Gauss-Seidel sweeps, the AMG V-cycle, and
+the one conjugate-gradient loop of the package (:func:`block_cg`).
 
 Index arrays are unsigned (uint32 columns, uint64 row pointers): Numba indexes with a
 signed integer through a negative-index wrap-around test, which in a sparse product sits on
@@ -18,14 +15,6 @@ Gauss-Seidel: each block sweeps its own rows in order and takes the other blocks
 from before the sweep), the small levels serially. The block count comes from the level
 size, never the thread count. Dot products stay serial: they are short and keep their
 summation order.
-
-Measured on the 40k PPE, 25 solves interleaved in one process: the serial sweeps 36.0 ms
-a solve (median; V-cycle 1.33 ms), 2 / 4 / 8 blocks 30.1 / 29.3 / 29.6 ms (V-cycle 0.96
-ms), the same 17 iterations.
-
-Measured on that PPE, in one process: a V-cycle 1.42 ms against 2.07 ms level by level
-through pyamg's smoothers, and the whole solve (17 iterations to 1e-8) 33.7 ms against
-57.0 ms, with the same iterations and solutions equal to 1e-14.
 """
 import numpy as np
 from numba import njit, prange
@@ -241,141 +230,6 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
                                          res[v_off[lv]:v_off[lv + 1]], blocks[lv])
 
 
-@njit(cache=True, parallel=True)
-def truncate_count(indptr, indices, data, floor, row_nnz):
-    """Entries of each row that :func:`truncate_fill` keeps: the diagonal and the
-    off-diagonal entries of magnitude at least ``floor`` (counted without a branch)."""
-    for r in prange(row_nnz.size):
-        c = 0
-        ru = np.uint32(r)
-        for k in range(np.uint64(indptr[r]), np.uint64(indptr[r + 1])):
-            keep = np.uint32(indices[k]) == ru or -data[k] >= floor
-            c += 1 if keep else 0
-        row_nnz[r] = c
-
-
-@njit(cache=True, parallel=True)
-def truncate_fill(indptr, indices, data, floor, out_ptr, out_idx, out_val, upper, diag):
-    """The symmetric matrix ``(indptr, indices, data)`` (rows sorted, diagonal present,
-    off-diagonal entries negative) without its off-diagonal entries of magnitude below
-    ``floor``, each dropped entry added to the diagonal: the filtered matrix with the
-    dropped couplings lumped, which keeps every row sum. For the PPE matrix, whose
-    off-diagonal entries are ``-coef K(r)`` with ``K`` decreasing, that is the same
-    Laplacian on the pairs within the radius where ``coef K = floor``. ``out_ptr`` (from
-    :func:`truncate_count`) gives the rows' places; ``upper[r]`` gets the first entry past
-    the diagonal and ``diag[r]`` the diagonal, as the V-cycle keeps them."""
-    for r in prange(out_ptr.size - 1):
-        pos = out_ptr[r]
-        diag_pos = pos
-        dropped = 0.0
-        ru = np.uint32(r)
-        for k in range(np.uint64(indptr[r]), np.uint64(indptr[r + 1])):
-            j = np.uint32(indices[k])
-            v = data[k]
-            if j == ru:
-                diag_pos = pos
-            elif -v < floor:
-                dropped += v
-                continue
-            out_idx[pos] = j
-            out_val[pos] = v
-            pos += 1
-        d = out_val[diag_pos] + dropped
-        out_val[diag_pos] = d
-        diag[r] = d
-        upper[r] = diag_pos + 1
-
-
-@njit(cache=True, parallel=True)
-def _take_rows(ptr, idx, val, rows, out_ptr, out_idx, out_val):
-    """Row ``k`` of the output is row ``rows[k]`` of the input (empty where negative);
-    ``out_ptr`` from the lengths (a prefix sum), then the rows in parallel."""
-    n = rows.size
-    out_ptr[0] = 0
-    for k in range(n):
-        s = rows[k]
-        out_ptr[k + 1] = out_ptr[k] + (ptr[s + 1] - ptr[s] if s >= 0 else 0)
-    for k in prange(n):
-        s = rows[k]
-        if s < 0:
-            continue
-        b = out_ptr[k]
-        a = ptr[s]
-        for q in range(ptr[s + 1] - a):
-            out_idx[b + q] = idx[a + q]
-            out_val[b + q] = val[a + q]
-
-
-@njit(cache=True, parallel=True)
-def _relabel_columns(ptr, idx, val, new_of, out_ptr, out_idx, out_val):
-    """The matrix with column ``j`` renamed ``new_of[j]``, the columns with
-    ``new_of[j] < 0`` dropped (row order kept)."""
-    n = ptr.size - 1
-    out_ptr[0] = 0
-    for i in range(n):
-        c = 0
-        for q in range(ptr[i], ptr[i + 1]):
-            if new_of[idx[q]] >= 0:
-                c += 1
-        out_ptr[i + 1] = out_ptr[i] + c
-    for i in prange(n):
-        b = out_ptr[i]
-        for q in range(ptr[i], ptr[i + 1]):
-            j = new_of[idx[q]]
-            if j >= 0:
-                out_idx[b] = j
-                out_val[b] = val[q]
-                b += 1
-
-
-@njit(cache=True)
-def rekey_prolongation(p_old, r_old, slot, p_new, r_new):
-    """The finest level's prolongation and restriction carried over to new fine rows:
-    row ``k`` of the new prolongation is row ``slot[k]`` of the old one (empty where
-    ``slot[k] < 0``), and the new restriction is the old one with its columns renamed
-    likewise (the transpose of the new prolongation, each row in the old column order).
-    ``p_*`` / ``r_*``: ``(ptr, idx, val)`` CSR arrays, the new ones sized to hold the old
-    entries. Returns the number of entries of each."""
-    ptr, idx, val = p_old
-    _take_rows(ptr, idx, val, slot, p_new[0], p_new[1], p_new[2])
-    new_of = np.full(ptr.size - 1, -1, dtype=np.int64)
-    for k in range(slot.size):
-        if slot[k] >= 0:
-            new_of[slot[k]] = k
-    rptr, ridx, rval = r_old
-    _relabel_columns(rptr, ridx, rval, new_of, r_new[0], r_new[1], r_new[2])
-    return p_new[0][slot.size]
-
-
-@njit(cache=True, parallel=True)
-def diagonal_split(ptr, idx, val, upper, diag):
-    """Per row of a canonical CSR matrix (sorted, no duplicates): ``upper[i]``, the first
-    entry right of the diagonal, and ``diag[i]``, the diagonal (0 where absent)."""
-    for i in prange(diag.size):
-        d = 0.0
-        u = ptr[i + 1]
-        for k in range(ptr[i], ptr[i + 1]):
-            j = idx[k]
-            if j == i:
-                d = val[k]
-            if j > i:
-                u = k
-                break
-        upper[i] = u
-        diag[i] = d
-
-
-@njit(cache=True, parallel=True)
-def inverse_diagonal(ptr, idx, val, out):
-    """``out[i] = 1 / a_ii`` (SciPy's ``diagonal()`` took 3.3 ms a step at 36k rows)."""
-    for i in prange(out.size):
-        d = 0.0
-        for k in range(ptr[i], ptr[i + 1]):
-            if idx[k] == i:
-                d = val[k]
-        out[i] = 1.0 / d
-
-
 @njit(cache=True)
 def _dot(a, b):
     s = 0.0
@@ -447,33 +301,106 @@ def _xpby(x, beta, y):
         y[i] = x[i] + beta * y[i]
 
 
+@njit(cache=True, parallel=True)
+def _spmv_rows(ptr, idx, val, x, y, active):
+    """``y[c] = A x[c]`` for the rows ``c`` of ``x`` (k, n), k <= 3, with ``active[c]``,
+    the matrix read once for all of them (each row's sum in the order of :func:`_spmv`)."""
+    k = x.shape[0]
+    for i in prange(y.shape[1]):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for q in range(ptr[i], ptr[i + 1]):
+            v = val[q]
+            j = idx[q]
+            s0 += v * x[0, j]
+            if k > 1:
+                s1 += v * x[1, j]
+            if k > 2:
+                s2 += v * x[2, j]
+        if active[0]:
+            y[0, i] = s0
+        if k > 1 and active[1]:
+            y[1, i] = s1
+        if k > 2 and active[2]:
+            y[2, i] = s2
+
+
 @njit(cache=True)
-def pcg(ptr, idx, val, b, x, tol, maxiter, h, known, target, dinv, hb, hz, r, z, p, q):
-    """Preconditioned CG for ``A x = b`` from the ``x`` given; stops when ``||r|| <= tol``.
-    Returns ``(iterations, converged)``; ``x`` holds the solution."""
-    n = b.size
-    _spmv(ptr, idx, val, x, q)
-    for i in range(n):
-        r[i] = b[i] - q[i]
-    if np.sqrt(_dot(r, r)) <= tol:
-        return 0, True
-    precondition(h, known, target, dinv, hb, hz, r, z)
-    for i in range(n):
-        p[i] = z[i]
-    rz = _dot(r, z)
-    for it in range(1, maxiter + 1):
-        _spmv(ptr, idx, val, p, q)
-        alpha = rz / _dot(p, q)
-        rr = 0.0
+def _product(ptr, idx, val, x, y, active):
+    """``y[c] = A x[c]`` for the active rows of ``x`` (k, n): :func:`_spmv` for one."""
+    if x.shape[0] == 1:
+        _spmv(ptr, idx, val, x[0], y[0])
+    else:
+        _spmv_rows(ptr, idx, val, x, y, active)
+
+
+@njit(cache=True)
+def _apply(cycle, known, target, dinv, diag, hb, hz, r, z):
+    """``z = M r``: the V-cycle of ``cycle`` (:func:`precondition`), or with ``cycle``
+    None, Jacobi: ``z = r / diag``."""
+    if cycle is None:
+        for i in range(r.size):
+            z[i] = r[i] / diag[i]
+    else:
+        precondition(cycle, known, target, dinv, hb, hz, r, z)
+
+
+@njit(cache=True)
+def block_cg(ptr, idx, val, b, x, tol, maxiter, cycle, known, target, dinv, diag, hb, hz,
+             r, z, p, q, rz, active, iters, res):
+    """Preconditioned conjugate gradients for ``A x_c = b_c``, the rows ``c`` of ``b``
+    (k, n), k <= 3, advanced in step so that each iteration reads the matrix once for
+    all; from the ``x`` given (k, n; overwritten with the solution). Row ``c`` stops when
+    its residual ``||b_c - A x_c|| <= tol[c]`` (the recursively updated residual).
+
+    The preconditioner is the V-cycle of the packed hierarchy ``cycle`` (through the map
+    ``known``, ``target``, ``dinv``; :func:`precondition`), or, with ``cycle`` None,
+    Jacobi's ``r / diag``. ``r``, ``z``, ``p``, ``q`` (k, n) and ``rz`` (k,) are scratch;
+    ``active`` (k,) ends True for a row that did not converge in ``maxiter`` iterations,
+    ``iters`` (k,) holds each row's iterations and ``res`` (k,) its last residual norm.
+    Dots are summed in order, so the result does not depend on the thread count."""
+    k, n = b.shape
+    for c in range(k):
+        active[c] = True
+    _product(ptr, idx, val, x, q, active)
+    for c in range(k):
+        rc = r[c]
         for i in range(n):
-            x[i] += alpha * p[i]
-            r[i] -= alpha * q[i]
-            rr += r[i] * r[i]
-        if np.sqrt(rr) <= tol:
-            return it, True
-        precondition(h, known, target, dinv, hb, hz, r, z)
-        rz_new = _dot(r, z)
-        beta = rz_new / rz
-        _xpby(z, beta, p)
-        rz = rz_new
-    return maxiter, False
+            rc[i] = b[c, i] - q[c, i]
+        res[c] = np.sqrt(_dot(rc, rc))
+        iters[c] = 0
+        if res[c] <= tol[c]:
+            active[c] = False
+            continue
+        _apply(cycle, known, target, dinv, diag, hb, hz, rc, z[c])
+        for i in range(n):
+            p[c, i] = z[c, i]
+        rz[c] = _dot(rc, z[c])
+    it = 0
+    while it < maxiter:
+        if not (active[0] or (k > 1 and active[1]) or (k > 2 and active[2])):
+            break
+        it += 1
+        _product(ptr, idx, val, p, q, active)
+        for c in range(k):
+            if not active[c]:
+                continue
+            xc, rc, pc, qc = x[c], r[c], p[c], q[c]
+            alpha = rz[c] / _dot(pc, qc)
+            rr = 0.0
+            for i in range(n):
+                xc[i] += alpha * pc[i]
+                rc[i] -= alpha * qc[i]
+                rr += rc[i] * rc[i]
+            iters[c] = it
+            res[c] = np.sqrt(rr)
+            if res[c] <= tol[c]:
+                active[c] = False
+                continue
+            _apply(cycle, known, target, dinv, diag, hb, hz, rc, z[c])
+            rz_new = _dot(rc, z[c])
+            beta = rz_new / rz[c]
+            _xpby(z[c], beta, pc)
+            rz[c] = rz_new
+    return it
