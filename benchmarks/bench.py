@@ -20,7 +20,7 @@ Step mode (default): ``--warmup`` untimed steps (compilation and the start of th
 collapse), then ``--steps`` timed ones. These steps are early in the flow, on particles
 still near their initial lattice; ``--restart CHECKPOINT`` times steps of a checkpoint's
 model instead, late in a flow (on the flume at t = 2 s a step took 1.45x the 40k dam
-break's per particle, docs/performance.md, ninth round). Time-to-solution mode (``--time-to-solution T``):
+break's per particle, docs/performance.md). Time-to-solution mode (``--time-to-solution T``):
 the case runs as a user runs it (``Simulation`` writing its output frames, log and
 checkpoint to a temporary directory) to simulated time ``T``; compilation is done first
 (two steps of the same case at a 4x coarser spacing, timed and reported apart). Dam breaks then report their surge front

@@ -106,7 +106,9 @@ class Model:
         self.multiphase, self.shifting = o.multiphase, o.shifting
         #: the physics models in the order their hooks are called: two fluids' properties,
         #: the porous coefficients, the rheology's viscosity (and strain rate), then the
-        #: closure (which reads that strain rate)
+        #: closure (which reads that strain rate). ``add_acceleration`` goes in this order
+        #: too: the two-fluid model divides the viscous sum in ``acc`` by each particle's
+        #: density before the others add theirs (accelerations already)
         self.physics = (self.multiphase, self.porous, self.rheology, self.turbulence,
                         self.shifting)
 
@@ -150,10 +152,6 @@ class Model:
             self._fluid_rows = np.flatnonzero(free).astype(np.uint32)
             self._fluid_rows_n = self.state.n
         return self._fluid_rows
-
-    def invalidate_fluid_rows(self):
-        """Recompute :attr:`fluid_rows` at its next use."""
-        self._fluid_rows = None
 
     def refresh_held(self):
         """Particles may have entered or left a boundary's hold (a buffer's): recompute

@@ -23,6 +23,7 @@ from .io import HDF5Writer
 from .io.checkpoint import read_checkpoint, write_checkpoint
 from .jit_cache import kernels_cached
 from .model import Model
+from .options import RunOptions
 from .parameters import ConfigError
 from .particles import ParticleState
 from .probes import Probes
@@ -47,6 +48,17 @@ class RunInterrupted(KeyboardInterrupt):
 RESTART_CHANGEABLE = ("t_end", "output_interval", "checkpoint_interval", "probe_interval")
 
 
+_RUN_NAMES = frozenset(p.name for p in RunOptions.PARAMETERS)
+
+
+def _run_config(config: dict, solver: dict) -> dict:
+    """The configuration a run records: the physics as the model runs it (its options
+    over the case's dict), and how far and how often as ``config`` says (a restart's
+    changed ``t_end`` or intervals are not in the rebuilt model's options)."""
+    return {**config, **{k: v for k, v in solver.items()
+                         if k not in _RUN_NAMES or k not in config}}
+
+
 class Simulation:
     """Run ``model`` to ``t_end`` [s], writing a frame every ``output_interval`` [s].
 
@@ -69,8 +81,7 @@ class Simulation:
         self.output_interval = float(output_interval)
         self.path = None if path is None else Path(path)
         self.case = case
-        # the configuration the model runs with: its options over the case's dict
-        self.config = {**(config or {}), **model.options.to_config()}
+        self.config = _run_config(config or {}, model.options.to_config())
         self.progress = progress
         self.progress_every = progress_every
         self.checkpoint_interval = float(self.config.get("checkpoint_interval", 0.0))
@@ -99,7 +110,7 @@ class Simulation:
 
     @classmethod
     def restart(cls, checkpoint, model: Model | None = None, progress=False,
-                **changes) -> "Simulation":
+                **changes) -> Simulation:
         """A simulation continuing from ``checkpoint`` (a path). The model is rebuilt from
         the checkpoint's case and configuration unless given (a custom model must be built
         the same way as the original). ``changes`` may set :data:`RESTART_CHANGEABLE`."""

@@ -72,3 +72,32 @@ def test_every_registered_model_declares_its_parameters():
     assert table["pressure"].choices == tuple(PRESSURE)
     for name, cls in {**PRESSURE, **BOUNDARIES}.items():
         assert cls.NAME == name
+
+
+def test_a_condition_of_the_users_own_checkpoints_under_its_class_name():
+    """A condition defined outside the package (no registry line, no NAME) keeps its
+    state through a checkpoint, filed under its class name."""
+    import numpy as np
+
+    from mpsimplicit import Boundaries
+    from mpsimplicit.boundaries.interface import BoundaryCondition
+    from mpsimplicit.particles import fluid_block
+
+    class Tally(BoundaryCondition):
+        def __init__(self):
+            self.count = 0
+
+        def checkpoint(self):
+            return {"count": np.int64(self.count)}
+
+        def restore(self, saved):
+            self.count = int(saved["count"])
+
+    first = Tally()
+    first.count = 7
+    saved = Boundaries([], [-1.0, -1.0], [1.0, 1.0], [first]).checkpoint()
+    assert saved["Tally0_count"] == 7
+    again = Tally()
+    Boundaries([], [-1.0, -1.0], [1.0, 1.0], [again]).restore(saved,
+                                                             fluid_block([0.1, 0.1], 0.05))
+    assert again.count == 7

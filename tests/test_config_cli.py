@@ -32,6 +32,19 @@ def test_body_force_dimension_checked():
         cases.build("dam-break", body_force=[0, 0, -9.81])
 
 
+def test_derived_values_conflict_or_not():
+    """A case's geometry sets gravity along the slope: another gravity is refused, the
+    parameter's default (what a configuration written out in full holds) is not."""
+    sloped = cases.configure("incline")["body_force"]
+    assert sloped[0] > 1.0
+    assert cases.configure("incline", {"body_force": [0.0, -9.81]})["body_force"] == sloped
+    with pytest.raises(ConfigError, match="conflicts with case 'incline'"):
+        cases.configure("incline", {"body_force": [0.0, -5.0]})
+    zones = cases.configure("porous_channel")["porous_zones"]
+    assert zones and cases.configure("porous_channel", {"porous_zones": []})[
+        "porous_zones"] == zones
+
+
 @pytest.mark.parametrize("argv", [
     ["run", "dam-break", "--out", "OUT", "--set", "l0=-1"],
     ["run", "nope", "--out", "OUT"],

@@ -143,3 +143,27 @@ def test_mixing_length_runs_caps_and_needs_walls(tmp_path):
     with pytest.raises(ConfigError, match="no wall planes"):
         Model(water, Boundaries([], [-1.0, -1.0], [1.0, 1.0]),
               {"turbulence": "mixing_length"})
+
+
+def test_explicit_time_step_bounded_by_the_eddy_viscosity():
+    """With the explicit viscous term the step obeys ``visc_number l0^2 / (nu + nu_t)``
+    with the largest ``nu_t`` (which is far above ``nu`` in a deep shear); the implicit
+    term has no such bound. A non-Newtonian or two-fluid model is refused (y+ needs one
+    ``nu``)."""
+    U = 2.0
+    for integration in ("explicit", "implicit"):
+        model = _channel(lid_velocity=U, viscous_integration=integration)
+        s = model.state
+        f = s.kind == FLUID
+        s.u[f, 0] = U / 0.2 * s.x[f, 1]
+        nu_t = _eddy_viscosity(model)
+        bound = model.time_options.visc_number * model.l0**2 / (1e-6 + nu_t.max())
+        assert nu_t.max() > 100 * 1e-6
+        dt = model.time_step()
+        if integration == "explicit":
+            assert dt == pytest.approx(bound, rel=1e-12)
+        else:
+            assert dt > 1.5 * bound                 # the CFL limit
+    with pytest.raises(ConfigError, match="one Newtonian"):
+        cases.build("poiseuille", turbulence="mixing_length", rheology="herschel_bulkley",
+                    viscosity_max=1.0)

@@ -337,6 +337,44 @@ def test_restart_rejects_physics_change(tmp_path):
     assert main(["run", "--restart", str(tmp_path / "nothing.h5")]) == 2
 
 
+def test_restart_changes_take_effect_and_are_recorded(tmp_path):
+    """A restart's new end time and checkpoint interval are the ones it runs with and the
+    ones its checkpoint records (the rebuilt model's options do not hold them)."""
+    mpsimplicit.run("hydrostatic", out=tmp_path, l0=0.03, t_end=0.01, output_interval=0.01)
+    ck = tmp_path / "hydrostatic.checkpoint.h5"
+    sim = Simulation.restart(ck, t_end=0.02, checkpoint_interval=0.004)
+    assert sim.config["t_end"] == 0.02 and sim.checkpoint_interval == 0.004
+    sim.run()
+    assert sim.checkpoints_written >= 3
+    from mpsimplicit.io.checkpoint import read_checkpoint
+    saved = read_checkpoint(ck).config
+    assert saved["t_end"] == 0.02 and saved["checkpoint_interval"] == 0.004
+
+
+def test_format_1_checkpoint_restarts_where_it_stopped(tmp_path):
+    """A checkpoint of the first format (version 0.1.0 before the redesign; the open
+    channel at t = 0.1 s, l0 = 4 mm, its inflow holding 9 recycled ids) continues to the
+    same particles, ids and positions as one run from the start, bit for bit: its inflow
+    storage is read and used (the recycled ids re-enter)."""
+    import shutil
+    from pathlib import Path
+
+    src = Path(__file__).parent / "data" / "format1_open_channel"
+    shutil.copytree(src, tmp_path / "B")
+    b = Simulation.restart(tmp_path / "B" / "open_channel.checkpoint.h5", t_end=0.13)
+    inflow = b.model.boundaries.conditions[0]
+    assert inflow.NAME == "inflow" and inflow.storage.size == 9
+    b.run()
+    assert inflow.injected > 0
+    mpsimplicit.run("open_channel", out=tmp_path / "A", l0=0.004, t_end=0.13,
+                    output_interval=0.05)
+    fa = read(tmp_path / "A" / "open_channel.h5")[-1]
+    fb = read(tmp_path / "B" / "open_channel.h5")[-1]
+    assert fa.time == fb.time
+    for k in ("x", "u", "p", "id"):
+        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+
+
 def test_request_stop_writes_checkpoint(tmp_path):
     m, c = cases.build("hydrostatic", l0=0.03, t_end=1.0)
     sim = Simulation(m, 1.0, 0.01, path=tmp_path / "h.h5", case="hydrostatic", config=c)

@@ -18,10 +18,10 @@ import numpy as np
 
 import mpsimplicit
 from mpsimplicit import cases
-from mpsimplicit.boundaries import Outflow
+from mpsimplicit.boundaries import Boundaries, Outflow
 from mpsimplicit.cases import flume
-from mpsimplicit.model import Boundary, Model
-from mpsimplicit.parameters import solver_part
+from mpsimplicit.model import Model
+from mpsimplicit.options import solver_part
 from mpsimplicit.particles import FLUID, ParticleState, fluid_block, layers_needed, tank
 from mpsimplicit.simulation import Simulation
 
@@ -65,12 +65,12 @@ def main(l0, air, open_end, out, t_end=0.51):
         parts.append(a)
     state = ParticleState.concatenate(parts)
     t = nl * l0
-    boundary = Boundary(planes, domain_lo=np.array([-t - 2 * l0, -5.0]),
-                        domain_hi=np.array([Lf + 5.0, 3 * Hw]),
-                        outflows=[Outflow(axis=0, position=Lf)] if open_end else [])
-    cfg = dict(config)
-    cfg["body_force"] = flume._gravity(config["slope"])
-    model = Model(state, boundary, solver_part(cfg), velocity_scale=2 * np.sqrt(9.81 * 0.25))
+    boundaries = Boundaries(planes, domain_lo=np.array([-t - 2 * l0, -5.0]),
+                            domain_hi=np.array([Lf + 5.0, 3 * Hw]),
+                            conditions=[Outflow(axis=0, position=Lf)] if open_end else [])
+    # the configured case holds the tilted gravity its slope sets (cases.derived)
+    model = Model(state, boundaries, solver_part(config),
+                  velocity_scale=2 * np.sqrt(9.81 * 0.25))
     t0 = time.time()
     sim = Simulation(model, t_end, 0.05, path=f"{out}/flume.h5", case="flume",
                      config=config, progress="lines").run()

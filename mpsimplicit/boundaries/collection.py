@@ -121,6 +121,7 @@ class Boundaries:
         return out
 
     def restore(self, saved: dict, state):
+        saved = _from_format_1(saved, self._keys())
         self.removed = int(saved.get("removed", 0))
         self.next_id = int(saved.get("next_id", int(state.id.max(initial=-1)) + 1))
         for key, c in zip(self._keys(), self.conditions):
@@ -143,3 +144,17 @@ class Boundaries:
                               f"particles left the domain {lo.tolist()}..{hi.tolist()} m "
                               f"(ids {state.id[i].tolist()}, at "
                               f"{np.round(state.x[i], 4).tolist()})")
+
+
+def _from_format_1(saved: dict, keys) -> dict:
+    """A format-1 checkpoint's recycling state (one storage for the model) under the
+    first inflow's keys."""
+    if "inflow_storage" not in saved:
+        return saved
+    first = next((k for k in keys if k.startswith("inflow")), None)
+    out = dict(saved)
+    if first is not None:
+        out.setdefault(first + "storage", saved["inflow_storage"])
+        out.setdefault(first + "injected", saved.get("injected", 0))
+    out.setdefault("next_id", saved.get("inflow_next_id"))
+    return {k: v for k, v in out.items() if v is not None}

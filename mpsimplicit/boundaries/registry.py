@@ -20,7 +20,6 @@ BOUNDARIES = {cls.NAME: cls for cls in (
 
 
 def name_of(condition) -> str:
-    """The registry name of a condition."""
-    if BOUNDARIES.get(condition.NAME) is not type(condition):
-        raise ValueError(f"{type(condition).__name__} is not in boundaries/registry.py")
-    return condition.NAME
+    """The name a condition's checkpoint state is filed under: its ``NAME``, or for a
+    condition of the user's own without one, its class name."""
+    return condition.NAME or type(condition).__name__

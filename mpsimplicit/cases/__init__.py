@@ -40,7 +40,10 @@ def configure(name: str, overrides: dict | None = None) -> dict:
     derived = getattr(case, "derived", lambda c: {})(config)
     tab = table(params)
     for key, value in derived.items():
-        if key in overrides and tab[key].parse(overrides[key]) != value:
+        # a value equal to the parameter's default is taken as unset: configurations
+        # written out in full (checkpoints, saved case files) hold every key
+        given = tab[key].parse(overrides[key]) if key in overrides else value
+        if given != value and given != tab[key].parse(tab[key].default):
             raise ConfigError(f"{key} = {overrides[key]!r} conflicts with case {name!r}: "
                               f"its geometry sets {key} = {value!r} (leave {key} out, "
                               f"and set the geometry)")

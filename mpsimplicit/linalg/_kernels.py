@@ -326,16 +326,19 @@ def _spmv_rows(ptr, idx, val, x, y, active):
             y[2, i] = s2
 
 
-@njit(cache=True)
-def _product(ptr, idx, val, x, y, active):
-    """``y[c] = A x[c]`` for the active rows of ``x`` (k, n): :func:`_spmv` for one."""
-    if x.shape[0] == 1:
-        _spmv(ptr, idx, val, x[0], y[0])
-    else:
+@njit(cache=True, inline="always")
+def _product(ptr, idx, val, x, y, active, cycle):
+    """``y[c] = A x[c]`` for the active rows of ``x`` (k, n): with the AMG cycle (one
+    right-hand side, the PPE) :func:`_spmv` of the one row, with Jacobi (``cycle`` None)
+    :func:`_spmv_rows`. The choice is made when the loop compiles, so each compiles only
+    the product it uses."""
+    if cycle is None:
         _spmv_rows(ptr, idx, val, x, y, active)
+    else:
+        _spmv(ptr, idx, val, x[0], y[0])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(cycle, known, target, dinv, diag, hb, hz, r, z):
     """``z = M r``: the V-cycle of ``cycle`` (:func:`precondition`), or with ``cycle``
     None, Jacobi: ``z = r / diag``."""
@@ -350,7 +353,7 @@ def _apply(cycle, known, target, dinv, diag, hb, hz, r, z):
 def block_cg(ptr, idx, val, b, x, tol, maxiter, cycle, known, target, dinv, diag, hb, hz,
              r, z, p, q, rz, active, iters, res):
     """Preconditioned conjugate gradients for ``A x_c = b_c``, the rows ``c`` of ``b``
-    (k, n), k <= 3, advanced in step so that each iteration reads the matrix once for
+    (k, n), k <= 3 (k = 1 with the AMG cycle), advanced in step so that each iteration reads the matrix once for
     all; from the ``x`` given (k, n; overwritten with the solution). Row ``c`` stops when
     its residual ``||b_c - A x_c|| <= tol[c]`` (the recursively updated residual).
 
@@ -363,7 +366,7 @@ def block_cg(ptr, idx, val, b, x, tol, maxiter, cycle, known, target, dinv, diag
     k, n = b.shape
     for c in range(k):
         active[c] = True
-    _product(ptr, idx, val, x, q, active)
+    _product(ptr, idx, val, x, q, active, cycle)
     for c in range(k):
         rc = r[c]
         for i in range(n):
@@ -382,7 +385,7 @@ def block_cg(ptr, idx, val, b, x, tol, maxiter, cycle, known, target, dinv, diag
         if not (active[0] or (k > 1 and active[1]) or (k > 2 and active[2])):
             break
         it += 1
-        _product(ptr, idx, val, p, q, active)
+        _product(ptr, idx, val, p, q, active, cycle)
         for c in range(k):
             if not active[c]:
                 continue

@@ -65,6 +65,11 @@ def cg(A, b, x0=None, *, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 5
     k, n = rows.shape
     if k > 3:
         raise ValueError(f"cg solves up to 3 right-hand sides at once, got {k}")
+    if M is None:
+        M = Jacobi(A.diagonal())
+    args = M.kernel_args()
+    if args[0] is not None and k > 1:
+        raise ValueError("the AMG cycle preconditions one right-hand side at a time")
     x = (np.zeros((k, n)) if x0 is None
          else np.array(np.asarray(x0, dtype=float).reshape(n, k).T, order="C"))
     nb = np.array([_kernels.norm(rows[c]) for c in range(k)])
@@ -72,16 +77,13 @@ def cg(A, b, x0=None, *, rtol: float = 1e-8, atol: float = 0.0, maxiter: int = 5
     zero = nb == 0.0
     x[zero] = 0.0                                # b_c = 0: x_c = 0, nothing to iterate
     tol[zero] = np.inf
-    if M is None:
-        M = Jacobi(A.diagonal())
     ptr, idx = unsigned(A)
     r, z, p, q = (np.empty((k, n)) for _ in range(4))
     rz, res = np.zeros(k), np.zeros(k)
     active, iters = np.zeros(k, dtype=np.bool_), np.zeros(k, dtype=np.int64)
     t0 = time.perf_counter()
     it = _kernels.block_cg(ptr, idx, np.ascontiguousarray(A.data, float), rows, x, tol,
-                           int(maxiter), *M.kernel_args(), r, z, p, q, rz, active, iters,
-                           res)
+                           int(maxiter), *args, r, z, p, q, rz, active, iters, res)
     solve_time = time.perf_counter() - t0
     rel = np.where(zero, 0.0, res / np.where(zero, 1.0, nb))
     out = x.T.reshape(b.shape) if b.ndim == 2 else x[0]

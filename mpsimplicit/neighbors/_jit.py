@@ -281,8 +281,8 @@ def fill_pairs_2d(x, cell_of, start, order, ncell, offsets, period, cutoff2, buf
     (:func:`sorted_coordinates`) are read as vectors (:func:`_take_range`); a periodic
     ``y`` axis splits a range at the period's seam. The particles go in chunks of
     :data:`CHUNK`, each with its scratch row ``r2[chunk]``. At 43k particles (40k dam
-    break), against the earlier kernel that took the candidates one at a time through
-    ``order`` with a branch on each: 30-33 ms -> 16-21 ms, the same list."""
+    break), against taking the candidates one at a time through ``order`` with a branch
+    on each: 30-33 ms -> 16-21 ms, the same list."""
     n = x.shape[0]
     cap = buf.shape[1] - 1
     reach = -offsets[0, 0]

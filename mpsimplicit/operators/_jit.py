@@ -74,8 +74,8 @@ def density_count_divergence(rows, x, u, indptr, indices, period, re_n, re_div, 
     displacement and distance once for both (the predicted state of a step needs both at
     the same positions). The same sums in the same order as the two kernels, so the same
     bits. 40k dam break, one process, interleaved, every row: 12.6 ms for the two kernels,
-    6.5 ms fused (a slow window); with the distances staged (module docstring), 10.3 ->
-    7.5 ms in a slower one. The displacement of a pair within ``re_div`` is recomputed
+    6.5 ms fused; with the distances staged (module docstring), 10.3 -> 7.5 ms
+    (another hour). The displacement of a pair within ``re_div`` is recomputed
     (the same bits as its distance's); staging the displacements as well was slower."""
     d = x.shape[1]
     ren2 = re_n * re_n

@@ -163,6 +163,8 @@ class StepContext:
         return self._coupling
 
     def reordered(self):
-        """The particles were permuted: forget what points into the old order."""
+        """The particles were permuted: forget what points into the old order (the
+        strain rate too: it is of the step's start, and no model reads it after this)."""
         self._coupling = None
         self._mirror = None
+        self.strain = None

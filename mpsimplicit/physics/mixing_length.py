@@ -33,10 +33,9 @@ from numba import njit, prange
 
 from .. import operators as ops
 from ..parameters import ConfigError, Parameter as P
-from .interface import Field
-from .turbulence import Closure
-
-NU_T = Field("nu_t", 0.0, "m^2/s", "eddy viscosity of the turbulence closure")
+from .multiphase import OneFluid
+from .rheology import Newtonian
+from .turbulence import NU_T, Closure
 
 
 @dataclass(frozen=True)
@@ -66,6 +65,23 @@ class MixingLength(Closure):
         if model.walls.count == 0:
             raise ConfigError("turbulence = 'mixing_length' measures the mixing length from "
                               "the walls, and this case has no wall planes: use sps")
+        if not isinstance(model.rheology, Newtonian) or not isinstance(model.multiphase,
+                                                                        OneFluid):
+            raise ConfigError("turbulence = 'mixing_length' takes y+ from one Newtonian "
+                              "viscosity nu: use it with rheology = 'newtonian' and "
+                              "multiphase = 'none' (or use sps)")
+
+    def time_step_limit(self, model) -> float:
+        """The explicit viscous term's bound with the eddy viscosity of the last step,
+        ``visc_number l0^2 / (nu + max nu_t)`` (none with the implicit term). The mixing
+        length grows to the flow's depth, so ``nu_t`` can exceed ``nu`` by orders of
+        magnitude; SPS's length ``Cs l0`` keeps its bound, ``visc_number / (Cs^2 |S|)``,
+        above the CFL limit wherever ``|S| l0`` is below the flow's speed."""
+        if model.viscous.implicit:
+            return np.inf
+        nu_t = model.state.fields["nu_t"]
+        top = float(nu_t.max(initial=0.0)) + model.nu
+        return model.time_options.visc_number * model.l0 ** 2 / top if top > 0 else np.inf
 
     def fields(self, model):
         return (NU_T,)

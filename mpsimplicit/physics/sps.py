@@ -19,10 +19,7 @@ import numpy as np
 
 from .. import operators as ops
 from ..parameters import Parameter as P
-from .interface import Field
-from .turbulence import Closure
-
-NU_T = Field("nu_t", 0.0, "m^2/s", "eddy viscosity of the turbulence closure")
+from .turbulence import NU_T, Closure
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .interface import PhysicsModel
+from .interface import Field, PhysicsModel
+
+#: The eddy viscosity a closure writes to every output frame.
+NU_T = Field("nu_t", 0.0, "m^2/s", "eddy viscosity of the turbulence closure")
 
 
 class Closure(PhysicsModel):

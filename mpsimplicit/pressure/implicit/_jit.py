@@ -26,7 +26,7 @@ def count_rows(rows, indptr, indices, code, kval, row_nnz, coef, floor, kept_nnz
     branch. Counting first lets the fill write the packed CSR arrays straight away: 40k
     dam break, one process, interleaved, the same matrix: 7.9 ms for a fill into row
     slots sized by the neighbour rows plus the copy that packed them, 5.6 ms for this
-    count (0.9 ms) and the fill (a slow window).
+    count (0.9 ms) and the fill.
 
     ``kept_nnz[r]`` gets the entries of row ``r`` that the AMG hierarchy's truncation at
     ``floor`` keeps (:func:`~._amg.truncate_count`'s count of the filled row: the

@@ -6,7 +6,7 @@ own thread pool and then keeps those threads spinning for a while. On two cores 
 spinning threads take the cores from the compiled kernels' OpenMP threads. The package's
 ``OPENBLAS_NUM_THREADS=1`` (``__init__.py``) prevents that only when it is imported
 before NumPy; in a script that imports NumPy first, on the 5 s flume at t = 2 s (34k
-unknowns, 2026-12-15), the first CG solve after a build ran at 8.2 ms an iteration
+unknowns), the first CG solve after a build ran at 8.2 ms an iteration
 instead of 2.0, and the CG took 43.4 ms a step instead of 33.8. These calls are far too
 small to gain from threads, so the build holds BLAS to one thread (threadpoolctl, as
 scikit-learn does around its OpenMP code) and restores the user's setting after it.

@@ -128,11 +128,11 @@ class Hierarchy:
     and its transpose); on the 40k PPE that took the V-cycle from 1.33 to 0.96 ms with the
     same 17 CG iterations.
 
-    The cycle runs compiled (``linalg/_kernels.py``), inside the compiled CG: every level's matrix,
-    restriction and prolongation are packed into flat CSR arrays with unsigned indices. It
-    was earlier applied level by level through pyamg's Python-level smoothers, with the
-    coarse levels converted from pyamg's 1x1-block BSR (whose Gauss-Seidel kernel was
-    measured 15x slower than the CSR one).
+    The cycle runs compiled (``linalg/_kernels.py``), inside the compiled CG: every level's
+    matrix, restriction and prolongation are packed into flat CSR arrays with unsigned
+    indices. Applied level by level through pyamg's Python-level smoothers instead, the
+    coarse levels are pyamg's 1x1-block BSR, whose Gauss-Seidel kernel was measured 15x
+    slower than the CSR one.
     """
 
     MAX_COARSE = 500
@@ -331,9 +331,9 @@ def _packed_with_first(packed, rows, nnz, ws, name):
 
 class CyclePreconditioner:
     """The V-cycle of ``hierarchy`` as the preconditioner of ``linalg.cg``, through
-    ``mapping = (known, target, dinv)`` (``policy.py``: the unknowns the hierarchy knows,
-    their rows in it, and Jacobi's ``1 / diag(A)`` for the others; all empty when the
-    hierarchy's rows are the matrix's)."""
+    ``mapping = (known, target, dinv)`` (``AMGCG``'s, solver.py: the unknowns the
+    hierarchy knows, their rows in it, and Jacobi's ``1 / diag(A)`` for the others; all
+    empty when the hierarchy's rows are the matrix's)."""
 
     def __init__(self, hierarchy: "Hierarchy", mapping):
         self.hierarchy, self.mapping = hierarchy, mapping

@@ -17,7 +17,7 @@ kept. The renewed cycle is symmetric positive definite as well, and it does not 
 at the finest level, which is where a kept hierarchy loses most: on the flume a kept
 hierarchy went from 15 to 26 iterations in 30 steps, the renewed one stayed at 15-16.
 A renewal from a truncation took 2.4 ms at 36k unknowns in a loop of its own (4.8 ms in a
-step's profile, in a slower window: the truncation 2.8 ms of it), against 20-40 ms for a
+step's profile: the truncation 2.8 ms of it), against 20-40 ms for a
 build.
 
 Both keeping policies rebuild by one deterministic rule (a run repeats bit for bit, and a
@@ -31,9 +31,8 @@ restart equals the uninterrupted run): rebuild when
   iterations). With the compiled CG an iteration is cheaper and a setup costs more of
   them: about 35 on the peer dam break (12k particles: setup 35 ms, iteration 1 ms), 15-20
   at 40k (setup 30-40 ms, iteration 2 ms). Default 30; measured on the peer dam break to
-  0.7 s in one window: thresholds 10 / 20 / 30 took 86.1 / 86.3 / 79.9 s, with 264 / 194 /
-  151 builds and AMG setup plus CG 26.5 / 25.7 / 23.7 ms a step (10 was the default
-  before the CG was compiled);
+  0.7 s, interleaved: thresholds 10 / 20 / 30 took 86.1 / 86.3 / 79.9 s, with 264 / 194 /
+  151 builds and AMG setup plus CG 26.5 / 25.7 / 23.7 ms a step;
 - the hierarchy is ``max_age`` solves old.
 
 Measured (dam break, 7.6k unknowns, 40 steps on one hierarchy): 15 iterations fresh, 16

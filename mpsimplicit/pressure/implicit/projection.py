@@ -71,7 +71,7 @@ class ImplicitPressure:
         P("amg_policy", "str", "refresh", "-",
           "AMG hierarchy: refresh (kept over steps with its finest level renewed every "
           "step), reuse (kept as built), both rebuilt by the rule in "
-          "pressure/implicit/solver.py, or rebuild (new every step)",
+          "pressure/implicit/policy.py, or rebuild (new every step)",
           choices=AMGCG.policies, group="pressure"),
         P("amg_rebuild_iterations", "int", 30, "-",
           "reuse policy: rebuild once the extra CG iterations since the last build exceed "
