@@ -2,4 +2,4 @@
 its compiled loops (``_kernels.py``: products, Gauss-Seidel sweeps, the AMG V-cycle)."""
 from .cg import CGResult, Jacobi, cg
 
-__all__ = ["cg", "CGResult", "Jacobi"]
+__all__ = ["CGResult", "Jacobi", "cg"]

@@ -17,7 +17,8 @@ size, never the thread count. Dot products stay serial: they are short and keep 
 summation order.
 """
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
 
 
 @njit(cache=True, parallel=True)
@@ -207,7 +208,10 @@ def vcycle(sizes, v_off, a_ptr, a_idx, a_val, a_po, a_no, a_upper, a_diag, r_ptr
             _upper_residual(ap, aj, ax, up, x, r)
         else:
             gauss_seidel_forward_blocks_from_zero(ap, aj, ax, up, dg, x, b, blocks[lv])
-            r[:] = b                                        # r = b - A x, whole rows
+            # r = b - A x, whole rows; a loop, since `r[:] = b` compiles Numba's
+            # shape-checked copy and its message (2.5 s with an empty cache)
+            for i in range(r.size):
+                r[i] = b[i]
             _upper_residual(ap, aj, ax, ap[:-1], x, r)
         rp, rj, rx = _csr(lv, r_ptr, r_idx, r_val, r_po, r_no)
         _spmv(rp, rj, rx, r, rhs[v_off[lv + 1]:v_off[lv + 2]])
@@ -326,36 +330,54 @@ def _spmv_rows(ptr, idx, val, x, y, active):
             y[2, i] = s2
 
 
-@njit(cache=True, inline="always")
 def _product(ptr, idx, val, x, y, active, cycle):
     """``y[c] = A x[c]`` for the active rows of ``x`` (k, n): with the AMG cycle (one
     right-hand side, the PPE) :func:`_spmv` of the one row, with Jacobi (``cycle`` None)
-    :func:`_spmv_rows`. The choice is made when the loop compiles, so each compiles only
-    the product it uses."""
-    if cycle is None:
-        _spmv_rows(ptr, idx, val, x, y, active)
-    else:
+    :func:`_spmv_rows`. Chosen by ``cycle``'s type when the loop compiles (an overload:
+    Numba does not prune ``cycle is None`` for a tuple), so each compiles only the
+    product it uses."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(_product)
+def _product_typed(ptr, idx, val, x, y, active, cycle):
+    if isinstance(cycle, types.NoneType):
+        def rows(ptr, idx, val, x, y, active, cycle):
+            _spmv_rows(ptr, idx, val, x, y, active)
+        return rows
+
+    def one(ptr, idx, val, x, y, active, cycle):
         _spmv(ptr, idx, val, x[0], y[0])
+    return one
 
 
-@njit(cache=True, inline="always")
 def _apply(cycle, known, target, dinv, diag, hb, hz, r, z):
     """``z = M r``: the V-cycle of ``cycle`` (:func:`precondition`), or with ``cycle``
-    None, Jacobi: ``z = r / diag``."""
-    if cycle is None:
-        for i in range(r.size):
-            z[i] = r[i] / diag[i]
-    else:
+    None, Jacobi: ``z = r / diag``; chosen by type as :func:`_product`."""
+    raise NotImplementedError("compiled only")
+
+
+@overload(_apply)
+def _apply_typed(cycle, known, target, dinv, diag, hb, hz, r, z):
+    if isinstance(cycle, types.NoneType):
+        def jacobi(cycle, known, target, dinv, diag, hb, hz, r, z):
+            for i in range(r.size):
+                z[i] = r[i] / diag[i]
+        return jacobi
+
+    def vcycle(cycle, known, target, dinv, diag, hb, hz, r, z):
         precondition(cycle, known, target, dinv, hb, hz, r, z)
+    return vcycle
 
 
 @njit(cache=True)
 def block_cg(ptr, idx, val, b, x, tol, maxiter, cycle, known, target, dinv, diag, hb, hz,
              r, z, p, q, rz, active, iters, res):
     """Preconditioned conjugate gradients for ``A x_c = b_c``, the rows ``c`` of ``b``
-    (k, n), k <= 3 (k = 1 with the AMG cycle), advanced in step so that each iteration reads the matrix once for
-    all; from the ``x`` given (k, n; overwritten with the solution). Row ``c`` stops when
-    its residual ``||b_c - A x_c|| <= tol[c]`` (the recursively updated residual).
+    (k, n), k <= 3 (k = 1 with the AMG cycle), advanced in step so that each iteration
+    reads the matrix once for all; from the ``x`` given (k, n; overwritten with the
+    solution). Row ``c`` stops when its residual ``||b_c - A x_c|| <= tol[c]`` (the
+    recursively updated residual).
 
     The preconditioner is the V-cycle of the packed hierarchy ``cycle`` (through the map
     ``known``, ``target``, ``dinv``; :func:`precondition`), or, with ``cycle`` None,
