@@ -9,8 +9,9 @@ the old package is imported beside this one (a copy of ``OLD/mpsimplicit`` under
 name ``mps_old``; the package uses relative imports only), both build the same case, and
 their steps alternate (old, new, then new, old, ...): each pair of steps sees the same
 machine. Per phase it prints the mean time a step of each and the ratio new / old of the
-sums and the median of the paired ratios. It also checks that both ended on the same
-particle positions.
+sums and the median of the paired ratios. It also says whether both ended on the same
+particle positions, and exits with status 1 if not (expected when the newer code changes
+the numbers on purpose).
 
 The copy keeps the sources' modification times, so its Numba cache (in the copy) stays
 valid from run to run; the first run compiles the old package.
@@ -38,7 +39,13 @@ def import_old(checkout: Path):
         raise SystemExit(f"ab_speed: {checkout} holds no mpsimplicit/ package")
     key = hashlib.sha1(str(src).encode()).hexdigest()[:12]
     root = Path(tempfile.gettempdir()) / f"mpsimplicit-ab-{key}"
-    shutil.copytree(src, root / "mps_old", dirs_exist_ok=True,
+    dest = root / "mps_old"
+    if dest.exists():          # sources of an earlier copy out, its Numba cache kept
+        for f in dest.rglob("*"):
+            if f.is_file() and "__pycache__" not in f.parts:
+                f.unlink()
+    # copy2 keeps the modification times, which Numba's cache checks
+    shutil.copytree(src, dest, dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__"))
     sys.path.insert(0, str(root))
     import mps_old.cases
@@ -47,20 +54,20 @@ def import_old(checkout: Path):
 
 
 def main(argv=None) -> int:
+    from bench import CASES
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--old", required=True, type=Path, help="the older checkout")
-    ap.add_argument("--case", default="dam-break-40k", help="a case of bench.py")
+    ap.add_argument("--case", default="dam-break-40k", choices=sorted(CASES),
+                    help="a case of bench.py")
     ap.add_argument("--steps", type=int, default=40, help="timed steps of each")
     ap.add_argument("--warmup", type=int, default=5, help="untimed steps of each first")
     args = ap.parse_args(argv)
 
     import numpy as np
-    from bench import CASES
 
     from mpsimplicit import cases as new_cases
 
-    if args.case not in CASES:
-        ap.error(f"unknown case {args.case!r}; one of {', '.join(CASES)}")
     old_cases = import_old(args.old)
     spec = dict(CASES[args.case])
     case = spec.pop("case")

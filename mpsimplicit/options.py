@@ -125,6 +125,7 @@ class RunOptions:
     pressure_probes: tuple = ()
     probe_radius: float = 2.0
     level_gauges: tuple = ()
+    front_gauge: str = "none"
     probe_interval: float = 0.0
 
     PARAMETERS: ClassVar[tuple] = (
@@ -147,6 +148,10 @@ class RunOptions:
         P("level_gauges", "points", [], "m",
           "water-level gauges: horizontal positions (x in 2D, [x, y] in 3D); the level is "
           "the top of the connected fluid above that position", group="probes"),
+        P("front_gauge", "str", "none", "-",
+          "record the fluid's leading edge along this direction (e.g. a surge front, "
+          "'+x'): the furthest fluid particle with at least 3 fluid neighbours within "
+          "2 l0", choices=("none", "+x", "-x", "+y", "-y", "+z", "-z"), group="probes"),
         P("probe_interval", "float", 0.0, "s", "time between probe samples (0: every step)",
           0.0, group="probes"),
     )

@@ -309,7 +309,7 @@ class Simulation:
     def _sample_probes(self):
         pressure, level = self.probes.sample(self.model.state)
         if self.writer is not None:
-            self.writer.probe(self.time, pressure, level)
+            self.writer.probe(self.time, pressure, level, self.probes.front(self.model.state))
         self.next_probe = _advance(self.next_probe, self.probes.interval, self.time)
 
     def _catch_signals(self):

@@ -12,6 +12,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from casecheck import assert_one_error_line, check
 
 import mpsimplicit
 from mpsimplicit import casefile, cases
@@ -72,88 +73,24 @@ def test_probe_points_need_case_dimension(tmp_path):
     assert main(["check", str(f)]) == 2
 
 
-hypothesis = pytest.importorskip("hypothesis")
-st = hypothesis.strategies
-
-_KEYS = ["l0", "t_end", "cfl", "source", "pressure", "weight", "body_force", "dim",
-         "column_width", "water_depth", "tank_height", "pressure_probes", "level_gauges",
-         "re_density", "beta", "cg_maxiter", "bogus", "case", "dt", "probe_radius", ""]
-_VALUES = st.one_of(
-    st.sampled_from([0.02, 0.05, -1.0, 0.0, 1e-12, 1e30, 2, 3, 7, "x", "implicit",
-                     "koshizuka", "1e-3", True, [0.0, -9.81], [], [[0.1, 0.1]], [1, 2, 3],
-                     {"a": 1}, float("nan")]),
-    st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
-    st.text(max_size=8), st.lists(st.floats(-1, 1), max_size=4))
-_SECTIONS = st.sampled_from(["", "geometry", "time", "probes", "pressure", "nonsense"])
-
-
-def _toml_literal(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
-    if isinstance(v, float):
-        return "nan" if v != v else ("inf" if v == float("inf") else
-                                     "-inf" if v == float("-inf") else repr(v))
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_toml_literal(x)}" for k, x in v.items()) + "}"
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_literal(x) for x in v) + "]"
-    return str(v)
-
-
-TRIED = {"inputs": 0, "config_errors": 0, "valid": 0}
-
-
-@hypothesis.settings(max_examples=250, deadline=None,
-                     suppress_health_check=list(hypothesis.HealthCheck))
-@hypothesis.given(case=st.sampled_from(["dam-break", "hydrostatic", "poiseuille", "nope"]),
-                  entries=st.lists(st.tuples(_SECTIONS, st.sampled_from(_KEYS), _VALUES),
-                                   max_size=5),
-                  garbage=st.one_of(st.just(""), st.text(max_size=20)),
-                  sets=st.lists(st.tuples(st.sampled_from(_KEYS), st.text(max_size=10)),
-                                max_size=2))
-def test_malformed_input_never_escapes(tmp_path_factory, case, entries, garbage, sets):
-    """No traceback ever escapes `mpsimplicit check`: every failure is exit status 2 with
-    one `mpsimplicit: error:` line naming what is wrong."""
-    lines = [f'case = "{case}"']
-    by_section = {}
-    for sec, key, value in entries:
-        by_section.setdefault(sec, []).append(f"{key} = {_toml_literal(value)}")
-    lines += by_section.pop("", [])
-    for sec, items in by_section.items():
-        lines += [f"[{sec}]"] + items
-    lines.append(garbage)
-    path = tmp_path_factory.mktemp("h") / "case.toml"
-    path.write_text("\n".join(lines), encoding="utf-8")
-    argv = ["check", str(path)]
-    for k, v in sets:
-        argv += ["--set", f"{k}={v}"]
-    argv += ["--set", "max_particles=20000"]      # keep accidental valid builds small
-    err = io.StringIO()
-    old = sys.stderr
-    sys.stderr = err
-    try:
-        code = main(argv)
-    except SystemExit as e:       # argparse-level usage errors
-        code = e.code
-    finally:
-        sys.stderr = old
-    TRIED["inputs"] += 1
-    assert code in (0, 2)
-    if code == 2:
-        TRIED["config_errors"] += 1
-        msg = [ln for ln in err.getvalue().splitlines() if ln.strip()]
-        assert len(msg) == 1 and msg[0].startswith("mpsimplicit: error:")
-        assert "Traceback" not in err.getvalue()
-    else:
-        TRIED["valid"] += 1
-
-
-def test_report_property_inputs():
-    """How many inputs the property test tried (printed with `pytest -s`)."""
-    print(f"\nproperty test inputs: {TRIED}")
-    assert TRIED["inputs"] == 0 or TRIED["config_errors"] > 0
+@pytest.mark.parametrize("text, sets, names", [
+    ('case = "dam-break"\nbogus = 1\n', [], "bogus"),
+    ('case = "dam-break"\nl0 = -1.0\n', [], "l0"),
+    ('case = "dam-break"\ncfl = "fast"\n', [], "cfl"),
+    ('case = "nope"\n', [], "nope"),
+    ('case = "dam-break"\nl0 = [0.01\n', [], "TOML"),
+    ('case = "dam-break"\n', [("pressure", "sometimes")], "pressure"),
+    ('case = "dam-break"\nfront_gauge = "+z"\n', [], "front_gauge"),
+])
+def test_malformed_input_is_one_error_line(tmp_path, text, sets, names):
+    """What the property test (test_fuzz_case_files.py) asserts for every input, on
+    inputs known to be wrong: status 2 and one error line that names the fault."""
+    path = tmp_path / "case.toml"
+    path.write_text(text, encoding="utf-8")
+    code, err = check(path, sets)
+    assert code == 2
+    assert_one_error_line(err)
+    assert names.lower() in err.lower(), err
 
 
 # -- probes ----------------------------------------------------------------------------------
@@ -181,6 +118,31 @@ def test_probes_hydrostatic_within_3_percent(tmp_path):
     assert csv.shape == (pr["time"].size, 4)
     assert np.allclose(csv[:, 1:], pr["pressure"], rtol=1e-8)
     assert (tmp_path / "csv" / "level_gauges.csv").exists()
+
+
+def test_front_gauge_samples_every_step(tmp_path):
+    """The front gauge ("+x") records the dam break's surge front after every step; at
+    the output frames it is the front of the frame's particles; the CSV export holds it."""
+    from mpsimplicit.cases.dam_break import surge_front
+
+    l0 = 0.146 / 15
+    res = mpsimplicit.run("dam-break", out=tmp_path, l0=l0, t_end=0.06,
+                          output_interval=0.02, front_gauge="+x", probe_interval=0.0)
+    pr = res.probes
+    assert pr["front_gauge"] == "+x"
+    assert pr["time"].size == res.diagnostics["time"].size + 1  # t = 0 and every step
+    assert pr["front"].shape == pr["time"].shape
+    assert np.all(np.diff(pr["front"]) > -0.5 * l0)              # a surge moves on
+    assert pr["front"][-1] > 0.146 + l0                          # past the column
+    for fr in res:
+        k = int(np.argmin(np.abs(pr["time"] - fr.time)))
+        if abs(pr["time"][k] - fr.time) < 1e-12:
+            assert pr["front"][k] == surge_front(fr.x, fr.kind, l0)
+    written = mpsimplicit.probes.write_csv(res, tmp_path / "csv")
+    front_csv = [p for p in written if p.name == "front_gauge.csv"]
+    assert front_csv
+    data = np.loadtxt(front_csv[0], delimiter=",", skiprows=2)
+    assert np.allclose(data[:, 1], pr["front"], rtol=1e-8)
 
 
 def test_probe_kernel_average_on_linear_field():
@@ -355,7 +317,13 @@ def test_format_1_checkpoint_restarts_where_it_stopped(tmp_path):
     """A checkpoint of the first format (version 0.1.0 before the redesign; the open
     channel at t = 0.1 s, l0 = 4 mm, its inflow holding 9 recycled ids) continues to the
     same particles, ids and positions as one run from the start, bit for bit: its inflow
-    storage is read and used (the recycled ids re-enter)."""
+    storage is read and used (the recycled ids re-enter).
+
+    The file was written on another machine: Numba compiles for the CPU it runs on, so
+    the stored state can differ from this machine's straight run in the last bits
+    (measured: 6e-17 m in x). The ids, which the storage decides, must agree exactly;
+    the fields to round-off. Bit-for-bit restarts on one machine are
+    :func:`test_restart_is_bitwise_identical`."""
     import shutil
     from pathlib import Path
 
@@ -371,8 +339,10 @@ def test_format_1_checkpoint_restarts_where_it_stopped(tmp_path):
     fa = read(tmp_path / "A" / "open_channel.h5")[-1]
     fb = read(tmp_path / "B" / "open_channel.h5")[-1]
     assert fa.time == fb.time
-    for k in ("x", "u", "p", "id"):
-        assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
+    assert np.array_equal(fa.id, fb.id)
+    for k in ("x", "u", "p"):
+        a, b_ = getattr(fa, k), getattr(fb, k)
+        assert np.abs(a - b_).max() <= 1e-9 * np.abs(a).max(), k
 
 
 def test_request_stop_writes_checkpoint(tmp_path):

@@ -12,7 +12,8 @@ import numpy as np
 
 from ..boundaries import Boundaries, Outflow
 from ..parameters import ConfigError, Parameter as P
-from ..particles import FLUID, ParticleState, fluid_block, layers_needed, tank
+from ..particles import ParticleState, fluid_block, layers_needed, tank
+from ..probes import leading_edge
 from .setup import Setup
 
 NAME = "dam-break"
@@ -65,13 +66,9 @@ def estimate_particles(config: dict) -> int:
 
 def surge_front(x, kind, l0, min_neighbors: int = 3) -> float:
     """Largest x of a fluid particle with at least ``min_neighbors`` fluid neighbours within
-    ``2 l0`` (lone spray does not count) [m]."""
-    from scipy.spatial import cKDTree
-
-    xf = x[kind == FLUID]
-    counts = cKDTree(xf).query_ball_point(xf, 2 * l0, return_length=True) - 1
-    ok = counts >= min_neighbors
-    return float(xf[ok, 0].max()) if ok.any() else float("nan")
+    ``2 l0`` (lone spray does not count) [m]: the front gauge ``"+x"``
+    (:func:`mpsimplicit.probes.leading_edge`)."""
+    return leading_edge(x, kind, l0, 0, 1, min_neighbors)
 
 
 #: T range of the front-speed fit (:func:`front_speed`): past the start (T ~ 1), before

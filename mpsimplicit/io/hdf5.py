@@ -60,8 +60,9 @@ class HDF5Writer:
         self.gauge_points = (np.zeros((0, dim - 1)) if probes is None
                              else np.asarray(probes.gauge_points, float))
         self.probe_radius = 0.0 if probes is None else float(probes.radius)
+        self.front_gauge = "none" if probes is None else probes.front_gauge
         self.diag = {k: [] for k in DIAGNOSTICS}
-        self.samples = []            # (time, pressure (P,), level (G,))
+        self.samples = []            # (time, pressure (P,), level (G,), front (F,))
         self._frames = []            # xdmf entries of the complete frames
         self.frames_dir = self.path.with_name(self.path.stem + ".frames")
         if self.frames_dir.exists():
@@ -93,11 +94,14 @@ class HDF5Writer:
             self.pressure_points = pg.attrs["pressure_points"][()]
             self.gauge_points = pg.attrs["gauge_points"][()]
             self.probe_radius = float(pg.attrs["radius"])
+            self.front_gauge = str(pg.attrs.get("front_gauge", "none"))
             t = pg["time"][:probe_samples]
             pr = pg["pressure"][()]
             lv = pg["level"][()]
+            fr = pg["front"][()] if "front" in pg else np.zeros(0)
             self.samples = [(t[k], pr[k] if pr.size else np.zeros(0),
-                             lv[k] if lv.size else np.zeros(0)) for k in range(t.size)]
+                             lv[k] if lv.size else np.zeros(0),
+                             fr[k] if fr.size else np.zeros(0)) for k in range(t.size)]
             names = sorted(f["steps"])
         if len(names) < frames:
             raise ValueError(f"{path} holds {len(names)} frames but the checkpoint expects "
@@ -128,9 +132,11 @@ class HDF5Writer:
         for k in DIAGNOSTICS:
             self.diag[k].append(values[k])
 
-    def probe(self, t: float, pressure: np.ndarray, level: np.ndarray):
+    def probe(self, t: float, pressure: np.ndarray, level: np.ndarray,
+              front: np.ndarray = ()):
         """Record one probe sample (on disk at the next frame or flush)."""
-        self.samples.append((t, np.asarray(pressure, float), np.asarray(level, float)))
+        self.samples.append((t, np.asarray(pressure, float), np.asarray(level, float),
+                             np.asarray(front, float)))
 
     def flush(self):
         """Put everything recorded so far on disk."""
@@ -179,11 +185,15 @@ class HDF5Writer:
             pg.attrs["pressure_points"] = self.pressure_points
             pg.attrs["gauge_points"] = self.gauge_points
             pg.attrs["radius"] = self.probe_radius
+            pg.attrs["front_gauge"] = self.front_gauge
             n = len(self.samples)
             P, G = len(self.pressure_points), len(self.gauge_points)
+            F = int(self.front_gauge != "none")
             for key, width, col, unit, meaning in (
                     ("pressure", P, 1, "Pa", "kernel-averaged pressure at each probe point"),
-                    ("level", G, 2, "m", "water level (surface elevation) at each gauge")):
+                    ("level", G, 2, "m", "water level (surface elevation) at each gauge"),
+                    ("front", F, 3, "m", "coordinate of the fluid's leading edge along "
+                     "the front gauge's direction")):
                 data = (np.array([row[col] for row in self.samples], float).reshape(n, width)
                         if width else np.zeros((0, 0)))
                 ds = pg.create_dataset(key, data=data)
@@ -247,8 +257,12 @@ class Results:
             self.probes = None
             if "probes" in f:
                 pg = f["probes"]
-                self.probes = {"time": pg["time"][()], "pressure": pg["pressure"][()],
+                t = pg["time"][()]
+                self.probes = {"time": t, "pressure": pg["pressure"][()],
                                "level": pg["level"][()],
+                               "front": (pg["front"][()].reshape(-1) if "front" in pg
+                                         else np.zeros(0)),
+                               "front_gauge": str(pg.attrs.get("front_gauge", "none")),
                                "pressure_points": pg.attrs["pressure_points"][()],
                                "gauge_points": pg.attrs["gauge_points"][()],
                                "radius": float(pg.attrs["radius"])}

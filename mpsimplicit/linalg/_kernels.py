@@ -335,8 +335,11 @@ def _product(ptr, idx, val, x, y, active, cycle):
     right-hand side, the PPE) :func:`_spmv` of the one row, with Jacobi (``cycle`` None)
     :func:`_spmv_rows`. Chosen by ``cycle``'s type when the loop compiles (an overload:
     Numba does not prune ``cycle is None`` for a tuple), so each compiles only the
-    product it uses."""
-    raise NotImplementedError("compiled only")
+    product it uses. (Called from Python, e.g. with NUMBA_DISABLE_JIT, it branches.)"""
+    if cycle is None:
+        _spmv_rows(ptr, idx, val, x, y, active)
+    else:
+        _spmv(ptr, idx, val, x[0], y[0])
 
 
 @overload(_product)
@@ -354,7 +357,11 @@ def _product_typed(ptr, idx, val, x, y, active, cycle):
 def _apply(cycle, known, target, dinv, diag, hb, hz, r, z):
     """``z = M r``: the V-cycle of ``cycle`` (:func:`precondition`), or with ``cycle``
     None, Jacobi: ``z = r / diag``; chosen by type as :func:`_product`."""
-    raise NotImplementedError("compiled only")
+    if cycle is None:
+        for i in range(r.size):
+            z[i] = r[i] / diag[i]
+    else:
+        precondition(cycle, known, target, dinv, hb, hz, r, z)
 
 
 @overload(_apply)
@@ -365,9 +372,9 @@ def _apply_typed(cycle, known, target, dinv, diag, hb, hz, r, z):
                 z[i] = r[i] / diag[i]
         return jacobi
 
-    def vcycle(cycle, known, target, dinv, diag, hb, hz, r, z):
+    def amg(cycle, known, target, dinv, diag, hb, hz, r, z):
         precondition(cycle, known, target, dinv, hb, hz, r, z)
-    return vcycle
+    return amg
 
 
 @njit(cache=True)
