@@ -127,3 +127,32 @@ def test_scheme_study_specs_and_roughness():
     saw = np.where(np.arange(t.size) % 2 == 0, 1.0, -1.0)
     # 21 samples in each 20 ms window: the average is +-1/21, the residual 20/21
     assert abs(moving_average_rms(t, saw, 0.02, 0.2, 0.8) - 20 / 21) < 1e-9
+
+
+def test_front_travel_time():
+    """A front moving at constant speed c takes 1.5 / c from Z = 2 to Z = 3.5, whatever
+    its start; Martin & Moyce's table gives 1.139 (T)."""
+    from mpsimplicit.cases.dam_break import load_reference
+    from validation.dam_break import travel_time
+
+    T = np.linspace(0.0, 4.0, 4001)
+    for t0, c in ((0.2, 1.3), (0.7, 1.3), (0.2, 1.1)):
+        Z = np.where(T > t0, 1.0 + c * (T - t0), 1.0)
+        assert travel_time(T, Z) == pytest.approx(1.5 / c, rel=1e-9)
+    mm = load_reference("martin_moyce_1952_n2_2_front.csv")
+    assert travel_time(mm[:, 0], mm[:, 1]) == pytest.approx(1.139, abs=5e-4)
+
+
+def test_ritter_front_and_negative_wave():
+    """Chanson's profile is D up to the negative wave's foot and dry past the front, with
+    and without slope (the bounds of the developed wave's comparison)."""
+    from mpsimplicit.cases.flume import chanson, negative_wave_foot, ritter_front
+
+    D, t = 0.25, 1.5
+    for slope in (0.0, 0.0093):
+        foot, front = negative_wave_foot(t, D, slope), ritter_front(t, D, slope)
+        assert chanson(foot - 1e-6, t, D, slope) == pytest.approx(D)
+        assert chanson(foot + 1e-3, t, D, slope) < D
+        assert chanson(front - 1e-3, t, D, slope) > 0.0
+        assert chanson(front + 1e-6, t, D, slope) == 0.0
+    assert ritter_front(t, D, 0.0) == pytest.approx(2 * t * np.sqrt(9.81 * D))

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import shutil
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -63,8 +65,9 @@ def main(argv=None) -> int:
         timing[name] = time.perf_counter() - t0
     failed = [c for c in checks if c.asserted and not c.passed]
     report = {"quick": args.quick, "variants": variants, "wall_s": timing,
-              "machine": platform.platform(), "checks": [c.row() for c in checks],
-              "failed": len(failed)}
+              "machine": platform.platform(), "cpus": os.cpu_count(),
+              "commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+              "checks": [c.row() for c in checks], "failed": len(failed)}
     (out / "metrics.json").write_text(json.dumps(report, indent=2))
     table = _table(checks)
     print("\n".join(table))
@@ -73,6 +76,21 @@ def main(argv=None) -> int:
     if args.docs:
         _docs(Path(args.docs), out, table, report)
     return 1 if failed else 0
+
+
+def _commit() -> str:
+    """The checkout's commit (with ``+changes`` if its tracked files differ from it), or
+    ``unknown`` outside a git checkout."""
+    root = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, text=True,
+                              capture_output=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=root, text=True, capture_output=True,
+                               check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+changes" if dirty else "")
 
 
 def _rebuild(out: Path, docs) -> int:
@@ -100,8 +118,13 @@ def _docs(path: Path, out: Path, table, report):
              "Thresholds are asserted for the implicit solver only; the weakly compressible "
              "rows are reported beside them (a value above the threshold shows as "
              "`(above)`). RRMSE is the seed's `sqrt(sum (sim - ref)^2 / sum ref^2)`.", "",
-             f"Machine: {report['machine']}. Wall time per case (s): "
-             + ", ".join(f"{k} {v:.0f}" for k, v in report["wall_s"].items()) + ".", "",
+             f"Commit {report.get('commit', 'not recorded')}, run "
+             f"{report.get('date', 'on a date not recorded')}, machine: "
+             f"{report['machine']}"
+             + (f", {report['cpus']} CPUs" if report.get("cpus") else "")
+             + f". Wall time {sum(report['wall_s'].values()) / 60:.0f} min in all; per case "
+             "(s): " + ", ".join(f"{k} {v:.0f}" for k, v in report["wall_s"].items()) + ".",
+             "",
              f"{len(report['checks'])} checks, {report['failed']} asserted checks failed.", ""]
     head, body = table[:2], table[2:]
     summary = [r for r in body if "| <= " in r]

@@ -6,7 +6,14 @@ furthest fluid particle with at least 3 fluid neighbours within 2 l0), for T <= 
 Martin & Moyce and the Koshizuka experiment; residual column height ``H = eta/(2a)`` at the
 back wall against ``tau = t sqrt(g/a)`` for tau <= 3 (Martin & Moyce). Metric: RRMSE at the
 reference points (simulation interpolated in time), and the largest relative error. No time
-shift. The front is also compared, for information, with the original MPS computation of
+shift. The front is the front gauge ``"+x"`` (``mpsimplicit.probes``), sampled every step.
+
+Asserted (implicit, default time step, L/20, L/30 and L/40): the front's travel time from
+``Z = 2`` to ``Z = 3.5`` (:data:`TRAVEL`), ``T(3.5) - T(2)``, within 5% of Martin & Moyce's,
+1.139 in ``T`` (their table read linearly between its points, which are 0.15-0.22 apart in
+``T`` and given to 0.01: 0.02 in ``T`` on the travel time, 1.8%, at worst). It tests how the
+front runs once it runs, without the release, which the front's RRMSE mixes in (reported
+only); the column height's RRMSE stays asserted at the finest run. The front is also compared, for information, with the original MPS computation of
 Koshizuka & Oka (1996) (a numerical result, not a measurement: it scores 0.127 against
 Martin & Moyce on the same measure).
 
@@ -28,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mpsimplicit.cases.dam_break import arrival, front_lead, front_series, load_reference
+from mpsimplicit.cases.dam_break import arrival, front_lead, load_reference
 from mpsimplicit.probes import Probes
 
 from .common import Check, max_error, pyplot, rrmse, run_case
@@ -37,6 +44,23 @@ NAME = "dam-break"
 A, G = 0.146, 9.81
 T_MAX, TAU_MAX = 3.0, 3.0
 TIMESTEP_CFL = 0.1
+#: the front positions Z between which its travel time is asserted
+TRAVEL = (2.0, 3.5)
+TRAVEL_TOLERANCE = 0.05
+
+
+def front_per_step(res):
+    """``(T, Z)`` of the front gauge, sampled every step (``T = t sqrt(2g/a)``,
+    ``Z = front/a``)."""
+    cfg = res.config
+    a, g = cfg["column_width"], abs(cfg["body_force"][-1])
+    return res.probes["time"] * np.sqrt(2 * g / a), res.probes["front"] / a
+
+
+def travel_time(T, Z, levels=TRAVEL) -> float:
+    """``T`` the front takes from ``levels[0]`` to ``levels[1]`` (first arrivals)."""
+    t0, t1 = arrival(T, Z, levels)
+    return float(t1 - t0)
 
 
 def on_reference(ref, t, v, t_max):
@@ -63,6 +87,7 @@ def run(out, quick=False, variants=("implicit",)):
     mm_height = load_reference("martin_moyce_1952_n2_2_height.csv")
     exp_front = load_reference("koshizuka_1995_experiment_front.csv")
     mps_front = load_reference("koshizuka_oka_1996_mps_front.csv")
+    mm_travel = travel_time(mm_front[:, 0], mm_front[:, 1])
     checks, curves = [], {}
     runs = [(variant, n, None) for variant in variants for n in resolutions]
     if not quick and "implicit" in variants:
@@ -72,8 +97,8 @@ def run(out, quick=False, variants=("implicit",)):
         tag = "" if cfl is None else f"_cfl{cfl:g}"
         res, wall, steps = run_case(NAME, out / f"{variant}_L{n}{tag}", variant,
                                     l0=A / n, t_end=t_end, output_interval=0.005,
-                                    **extra)
-        T, Z = front_series(res)
+                                    front_gauge="+x", probe_interval=0.0, **extra)
+        T, Z = front_per_step(res)
         tau, Hh = height_series(res)
         curves[(variant, n, cfl)] = (T, Z, tau, Hh)
         # thresholds are shown on the finest runs and asserted on the implicit one with
@@ -81,13 +106,19 @@ def run(out, quick=False, variants=("implicit",)):
         finest = n == resolutions[-1]
         asserts = variant == "implicit" and cfl is None
         lab = f"L/l0 = {n}" + ("" if cfl is None else f", cfl = {cfl:g}")
-        for key, ref, thr in (("front_rrmse_martin_moyce", mm_front, 0.10),
+        t_ = None if quick else TRAVEL_TOLERANCE
+        checks.append(Check(NAME, variant, lab, "front_travel_time_error_martin_moyce",
+                            abs(travel_time(T, Z) / mm_travel - 1.0), t_,
+                            t_ is not None and asserts))
+        checks.append(Check(NAME, variant, lab, "front_travel_time_T", travel_time(T, Z),
+                            None, False))
+        # the front's RRMSE holds the release too: reported; at L/15 (quick) a
+        # regression guard
+        for key, ref, thr in (("front_rrmse_martin_moyce", mm_front, 0.15),
                               ("front_rrmse_koshizuka", exp_front, None),
                               ("front_rrmse_koshizuka_oka_mps", mps_front, None)):
             sim, obs = on_reference(ref, T, Z, T_MAX)
-            t_ = thr if finest else None
-            if quick:
-                t_ = 0.15 if thr else None    # quick guard at L/15
+            t_ = thr if quick else None
             checks.append(Check(NAME, variant, lab, key, rrmse(sim, obs), t_,
                                 t_ is not None and asserts))
             checks.append(Check(NAME, variant, lab, key.replace("rrmse", "max_rel_error"),
