@@ -26,22 +26,41 @@ def test_hydrostatic_no_particle_crosses_a_wall(hydro):
         assert xf[:, 0].min() >= 0 and xf[:, 0].max() <= W and xf[:, 1].min() >= 0
 
 
-def test_hydrostatic_3d_runs():
+def test_hydrostatic_3d_floor_pressure():
+    """3D still tank (l0 = 0.04 m, H = 0.2 m) at t = 0.1 s: the floor's wall particles,
+    l0/2 below the bed, carry rho g (H + l0/2) on average to 2% (measured 0.4%, 0.06% at
+    0.2 s; 5% at 0.05 s, still settling), spread under 6% of rho g H (measured 4.3%)."""
     sim = mpsimplicit.run("hydrostatic", dim=3, l0=0.04, water_depth=0.2, tank_width=0.32,
-                          tank_depth=0.32, tank_height=0.3, t_end=0.05)
+                          tank_depth=0.32, tank_height=0.3, t_end=0.1)
     s = sim.model.state
-    assert s.dim == 3 and sim.steps >= 50 and sim.unconverged == 0
+    assert s.dim == 3 and sim.steps >= 100 and sim.unconverged == 0
     floor = (s.kind == 1) & (np.abs(s.x[:, 2] + 0.02) < 1e-9)
-    assert 0.3 < s.p[floor].mean() / (1000 * 9.81 * 0.2) < 1.7   # still settling at 0.05 s
+    rho_g = 1000 * 9.81
+    assert abs(s.p[floor].mean() / (rho_g * (0.2 + 0.02)) - 1.0) < 0.02
+    assert s.p[floor].std() / (rho_g * 0.2) < 0.06
+
+
+@pytest.fixture(scope="module")
+def dam_front(tmp_path_factory):
+    """The default dam break to 1 s, its front against both references for T <= 2.7."""
+    res = mpsimplicit.run("dam-break", out=tmp_path_factory.mktemp("dam"), t_end=1.0,
+                          output_interval=0.01)
+    m = dam_break.compare(res, T_max=2.7)
+    print({k: v for k, v in m.items() if not isinstance(v, list)})
+    return m
 
 
 @pytest.mark.slow
-def test_dam_break_front(tmp_path):
-    res = mpsimplicit.run("dam-break", out=tmp_path, t_end=1.0, output_interval=0.01)
-    m = dam_break.compare(res, T_max=2.7)
-    print({k: v for k, v in m.items() if not isinstance(v, list)})
-    assert abs(m["mps_mean_deviation"]) <= 0.05
-    assert m["experiment_mean_abs_deviation"] <= 0.12
+def test_dam_break_front_against_the_experiment(dam_front):
+    """Physics: the front against the Koshizuka et al. (1995) experiment."""
+    assert dam_front["experiment_mean_abs_deviation"] <= 0.12
+
+
+@pytest.mark.slow
+def test_regression_guard_dam_break_front_as_koshizuka_oka_mps(dam_front):
+    """A regression guard, not physics: the front stays within 5% on average of Koshizuka
+    & Oka's (1996) MPS computation, a numerical result of the same method."""
+    assert abs(dam_front["mps_mean_deviation"]) <= 0.05
 
 
 def test_periodic_channel_runs_and_wraps(tmp_path):

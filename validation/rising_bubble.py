@@ -11,11 +11,17 @@ Metrics at D/l0 = 12.5 and 25 (l0 = 0.04, 0.02 m): the RRMSE of the centroid and
 rise velocity over the reference points, the largest rise velocity and its time, the
 centroid at t = 3 s. The targets, set before the runs from the agreement particle methods
 report on this case: rise-velocity RRMSE <= 0.05, largest rise velocity within 5%,
-centroid at t = 3 s within 2%. They are **reported, not asserted**: the particle-fraction
-model misses them (docs/validation-findings.md, item 7, which lists what was measured).
-Asserted is a regression guard on the coarse run (rise-velocity RRMSE <= 0.15; 0.102
-measured) and that the finer run is not worse on the rise velocity. Implicit pressure
-only (two fluids, ``physics/multiphase.py``).
+centroid at t = 3 s within 2%. They are asserted on the finer run (D/l0 = 25, R/l0 =
+12.5) of the full suite; the particle-fraction model misses them (docs/validation-
+findings.md, item 7, which lists what was measured), so they stand as failures until it
+does. The references are Hysing et al.'s curves digitised every 0.25 s (12 points): the
+RRMSEs are taken at those points, the run's series (a frame every 0.05 s) interpolated
+linearly onto them; the largest rise velocity is Table IV's, against the largest of the
+run's frames, 0.05 s apart (a frame is at most 0.025 s from the maximum, where the
+velocity is within 0.05% of it: Hysing's curve falls 0.006 m/s over the 0.17 s before
+its peak, a curvature of 0.19 m/s^3). Asserted besides: a regression guard on the
+coarse run (rise-velocity RRMSE <= 0.15; 0.102 measured) and that the finer run is not
+worse on the rise velocity. Implicit pressure only (two fluids, ``physics/multiphase.py``).
 """
 from __future__ import annotations
 
@@ -49,8 +55,10 @@ def run(out, quick=False, variants=("implicit",)):
                   "max_rise_velocity_error": abs(m["max_rise_velocity_error"]),
                   "centroid_t3_error": abs(yc[k3] / HYSING_CENTROID_T3 - 1.0)}
         label = f"D/l0 = {0.5 / l0:g}"
+        finest = not quick and l0 == spacings[-1]
         for key, value in values.items():
-            checks.append(Check(NAME, variant, label, key, value, TARGETS[key], False))
+            checks.append(Check(NAME, variant, label, key, value, TARGETS[key],
+                                finest and TARGETS[key] is not None))
         checks.append(Check(NAME, variant, label, "max_rise_velocity", m["max_rise_velocity"],
                             None, False))
         checks.append(Check(NAME, variant, label, "max_rise_velocity_time",

@@ -31,6 +31,11 @@ PARAMETERS = [
 DEFAULTS = {"l0": 0.025, "t_end": float(3.13 * np.sqrt(0.25 / 9.81)), "output_interval": 0.05,
             "dt_max": 5.0e-3}
 T_PROFILE = 3.13        # dimensionless time t sqrt(g/D) of the profile comparison
+#: t sqrt(g/D) of the developed wave's comparison (:func:`compare_developed`): 1.5 s in
+#: the seed's flume, before the negative wave reaches the back wall (about 2.3 s)
+T_DEVELOPED = 9.4
+#: t sqrt(g/D) of the front-position comparison (:func:`front_against_ritter`)
+T_FRONT = 6.0
 
 
 def _gravity(slope):
@@ -92,6 +97,18 @@ def chanson(x, t, D, slope, g=G):
     return np.where(s <= 0.0, 0.0, d)
 
 
+def ritter_front(t, D, slope, g=G) -> float:
+    """Distance from the dam of Ritter's front (Chanson's form with slope) at time ``t``:
+    ``t sqrt(gD) (2 + S0 t sqrt(g/D) / 2)``."""
+    return float(t * np.sqrt(g * D) * (2.0 + 0.5 * slope * t * np.sqrt(g / D)))
+
+
+def negative_wave_foot(t, D, slope, g=G) -> float:
+    """Distance from the dam (negative: upstream) of the negative wave's foot, where the
+    column's depth starts to fall: ``-t sqrt(gD) (1 - S0 t sqrt(g/D) / 2)``."""
+    return float(-t * np.sqrt(g * D) * (1.0 - 0.5 * slope * t * np.sqrt(g / D)))
+
+
 def surface_profile(frame, l0, x_positions) -> np.ndarray:
     """Water depth above the bed at each ``x`` (gauges: top of the connected fluid)."""
     pr = Probes([], [[x] for x in x_positions], 2 * l0, l0, 2)
@@ -116,3 +133,46 @@ def compare(results, T: float = T_PROFILE) -> dict:
             "reference": ref.tolist(),
             "rrmse": float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2))),
             "max_error_over_D": float(np.max(np.abs(sim - ref)) / D)}
+
+
+def compare_developed(results, T: float = T_DEVELOPED, end_margin: float = 10.0,
+                      min_depth: float = 2.0) -> dict:
+    """Water-surface profile at ``t sqrt(g/D) = T`` (nearest frame) against Chanson's form
+    of Ritter's solution over the developed wave: from the negative wave's foot to
+    ``end_margin`` spacings before the open end, leaving out where Ritter's depth is below
+    ``min_depth`` spacings (a film thinner than the particles resolve). Downstream of the
+    dam the flow is supercritical, so the open end sends nothing upstream. RRMSE and the
+    largest error over D, with the stretch compared."""
+    cfg = results.config
+    D, L0, l0 = cfg["water_depth"], cfg["column_length"], cfg["l0"]
+    fr = results.at(T * np.sqrt(D / G))
+    t = fr.time
+    x = np.arange(L0 + negative_wave_foot(t, D, cfg["slope"]),
+                  cfg["flume_length"] - end_margin * l0, l0)
+    ref = chanson(x - L0, t, D, cfg["slope"])
+    keep = ref >= min_depth * l0
+    x, ref = x[keep], ref[keep]
+    if x.size == 0:
+        raise ValueError(f"no stretch of the flume has Ritter's depth above {min_depth} l0 "
+                         f"at t = {t:.3g} s")
+    sim = surface_profile(fr, l0, x)
+    sim = np.where(np.isnan(sim), 0.0, sim)
+    return {"t": t, "T": t * np.sqrt(G / D), "x": x.tolist(), "depth": sim.tolist(),
+            "reference": ref.tolist(), "x_range": (float(x[0]), float(x[-1])),
+            "rrmse": float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2))),
+            "max_error_over_D": float(np.max(np.abs(sim - ref)) / D)}
+
+
+def front_against_ritter(results, T: float = T_FRONT) -> dict:
+    """The front's distance from the dam at ``t sqrt(g/D) = T`` over Ritter's (the front
+    gauge's samples, interpolated in time; the run needs ``front_gauge = "+x"``)."""
+    cfg = results.config
+    D, L0 = cfg["water_depth"], cfg["column_length"]
+    pr = results.probes
+    if pr is None or pr.get("front_gauge", "none") != "+x":
+        raise ValueError("the run has no front gauge '+x' (set front_gauge = \"+x\")")
+    t = T * np.sqrt(D / G)
+    x_front = float(np.interp(t, pr["time"], pr["front"]))
+    ref = ritter_front(t, D, cfg["slope"])
+    return {"t": t, "T": T, "front_from_dam": x_front - L0, "ritter_from_dam": ref,
+            "ratio": (x_front - L0) / ref}
