@@ -9,7 +9,8 @@ st = hypothesis.strategies
 
 _KEYS = ["l0", "t_end", "cfl", "source", "pressure", "weight", "body_force", "dim",
          "column_width", "water_depth", "tank_height", "pressure_probes", "level_gauges",
-         "re_density", "beta", "cg_maxiter", "bogus", "case", "dt", "probe_radius", ""]
+         "re_density", "beta", "cg_maxiter", "bogus", "case", "dt", "probe_radius",
+         "front_gauge", ""]
 _VALUES = st.one_of(
     st.sampled_from([0.02, 0.05, -1.0, 0.0, 1e-12, 1e30, 2, 3, 7, "x", "implicit",
                      "koshizuka", "1e-3", True, [0.0, -9.81], [], [[0.1, 0.1]], [1, 2, 3],

@@ -134,10 +134,13 @@ def test_front_gauge_samples_every_step(tmp_path):
     assert pr["front"].shape == pr["time"].shape
     assert np.all(np.diff(pr["front"]) > -0.5 * l0)              # a surge moves on
     assert pr["front"][-1] > 0.146 + l0                          # past the column
+    matched = 0
     for fr in res:
         k = int(np.argmin(np.abs(pr["time"] - fr.time)))
         if abs(pr["time"][k] - fr.time) < 1e-12:
             assert pr["front"][k] == surge_front(fr.x, fr.kind, l0)
+            matched += 1
+    assert matched == len(res)               # every frame has its step's sample
     written = mpsimplicit.probes.write_csv(res, tmp_path / "csv")
     front_csv = [p for p in written if p.name == "front_gauge.csv"]
     assert front_csv
@@ -266,7 +269,7 @@ def test_plot_and_animate(tmp_path):
 @pytest.mark.parametrize("n, reorder", [(12, False), (30, False), (30, True)])
 def test_restart_is_bitwise_identical(tmp_path, n, reorder, monkeypatch):
     """Run 0.2 s straight, and 0.1 s + restart to 0.2 s: identical x, u, p, and the same
-    output file contents. At L/12 the AMG hierarchy is one dense level; at L/30 it has
+    output file contents, the front gauge's samples included. At L/12 the AMG hierarchy is one dense level; at L/30 it has
     coarse levels, which the restart rebuilds from the checkpoint and then renews. With
     ``reorder`` every list build stores the particles in cell order, the builds in the
     middle of a step included (``Model.REORDER_BREAKS = 0``)."""
@@ -274,7 +277,7 @@ def test_restart_is_bitwise_identical(tmp_path, n, reorder, monkeypatch):
 
     if reorder:
         monkeypatch.setattr(Model, "REORDER_BREAKS", 0.0)
-    kw = dict(l0=0.146 / n, output_interval=0.02)
+    kw = dict(l0=0.146 / n, output_interval=0.02, front_gauge="+x")
     m, c = cases.build("dam-break", t_end=0.2, **kw)
     a = Simulation(m, 0.2, 0.02, path=tmp_path / "A" / "d.h5", case="dam-break",
                    config=c).run()
@@ -290,6 +293,8 @@ def test_restart_is_bitwise_identical(tmp_path, n, reorder, monkeypatch):
         assert np.array_equal(getattr(fa, k), getattr(fb, k)), k
     for k in ra.diagnostics:
         assert np.array_equal(ra.diagnostics[k], rb.diagnostics[k]), k
+    for k in ("time", "front"):            # the front gauge's samples resume too
+        assert ra.probes[k].size > 100 and np.array_equal(ra.probes[k], rb.probes[k]), k
 
 
 def test_restart_rejects_physics_change(tmp_path):
@@ -316,8 +321,9 @@ def test_restart_changes_take_effect_and_are_recorded(tmp_path):
 def test_format_1_checkpoint_restarts_where_it_stopped(tmp_path):
     """A checkpoint of the first format (version 0.1.0 before the redesign; the open
     channel at t = 0.1 s, l0 = 4 mm, its inflow holding 9 recycled ids) continues to the
-    same particles, ids and positions as one run from the start, bit for bit: its inflow
-    storage is read and used (the recycled ids re-enter).
+    same particles and ids as one run from the start, and to its positions, velocities and
+    pressures to round-off: its inflow storage is read and used (the recycled ids
+    re-enter).
 
     The file was written on another machine: Numba compiles for the CPU it runs on, so
     the stored state can differ from this machine's straight run in the last bits

@@ -156,3 +156,30 @@ def test_ritter_front_and_negative_wave():
         assert chanson(front - 1e-3, t, D, slope) > 0.0
         assert chanson(front + 1e-6, t, D, slope) == 0.0
     assert ritter_front(t, D, 0.0) == pytest.approx(2 * t * np.sqrt(9.81 * D))
+
+
+def test_flume_developed_wave_path_runs(tmp_path):
+    """The full suite's flume measures on a coarse run (l0 = 0.05 m) to t' = 9.4: the
+    developed-wave comparison starts at the negative wave's foot, stays 10 l0 short of the
+    open end and compares only depths of at least 2 l0; the front gauge gives the front
+    at t' = 6, behind Ritter's zero-depth tip; both profile panels and the error history
+    plot."""
+    from mpsimplicit.cases import flume as case
+    from validation.common import run_case
+    from validation.flume import _plot_profiles, history
+
+    l0 = 0.05
+    res, _, _ = run_case("flume", tmp_path, "implicit", l0=l0, t_end=1.51,
+                         front_gauge="+x", probe_interval=0.005)
+    dev = case.compare_developed(res)
+    assert dev["T"] == pytest.approx(9.4, abs=0.2)
+    foot = 3.37 + case.negative_wave_foot(dev["t"], 0.25, 0.0093)
+    assert dev["x_range"][0] >= foot - 1e-9 and dev["x_range"][1] <= 7.31 - 10 * l0
+    assert min(dev["reference"]) >= 2 * l0 and 0.0 < dev["rrmse"] < 1.0
+    front = case.front_against_ritter(res)
+    assert 0.2 < front["ratio"] < 1.0
+    T, err = history(res)
+    assert T.size > 5 and np.all(np.isfinite(err))
+    _plot_profiles(tmp_path, {("implicit", l0): case.compare(res)},
+                   {("implicit", l0): dev})
+    assert (tmp_path / "flume_profile.png").read_bytes()[:4] == b"\x89PNG"

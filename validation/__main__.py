@@ -55,6 +55,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     checks, timing = [], {}
+    started = {"commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())}
     for name in names:
         t0 = time.perf_counter()
         print(f"validation: {name} ({', '.join(variants)}{', quick' if args.quick else ''})",
@@ -66,8 +67,7 @@ def main(argv=None) -> int:
     failed = [c for c in checks if c.asserted and not c.passed]
     report = {"quick": args.quick, "variants": variants, "wall_s": timing,
               "machine": platform.platform(), "cpus": os.cpu_count(),
-              "commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-              "checks": [c.row() for c in checks], "failed": len(failed)}
+              **started, "checks": [c.row() for c in checks], "failed": len(failed)}
     (out / "metrics.json").write_text(json.dumps(report, indent=2))
     table = _table(checks)
     print("\n".join(table))

@@ -5,12 +5,12 @@ three resolutions. Surge front ``Z = z/a`` against ``T = t sqrt(2 g/a)`` (the fr
 furthest fluid particle with at least 3 fluid neighbours within 2 l0), for T <= 3, against
 Martin & Moyce and the Koshizuka experiment; residual column height ``H = eta/(2a)`` at the
 back wall against ``tau = t sqrt(g/a)`` for tau <= 3 (Martin & Moyce). Metric: RRMSE at the
-reference points (simulation interpolated in time), and the largest relative error. No time
-shift. The front is the front gauge ``"+x"`` (``mpsimplicit.probes``), sampled every step.
+reference points (simulation interpolated in time), and the largest relative error. No
+time shift. The front is the front gauge ``"+x"`` (``mpsimplicit.probes``), sampled every step.
 
 Asserted (implicit, default time step, L/20, L/30 and L/40): the front's travel time from
 ``Z = 2`` to ``Z = 3.5`` (:data:`TRAVEL`), ``T(3.5) - T(2)``, within 5% of Martin & Moyce's,
-1.139 in ``T`` (their table read linearly between its points, which are 0.15-0.22 apart in
+1.139 in ``T`` (their table read linearly between its points, which are 0.12-0.22 apart in
 ``T`` and given to 0.01: 0.02 in ``T`` on the travel time, 1.8%, at worst). It tests how the
 front runs once it runs, without the release, which the front's RRMSE mixes in (reported
 only); the column height's RRMSE stays asserted at the finest run. The front is also compared, for information, with the original MPS computation of

@@ -79,7 +79,7 @@ def history(results, measure=case.compare_developed, t_from: float = 0.15):
     for t in times:
         try:
             rows.append(measure(results, T=t * np.sqrt(G / depth)))
-        except ValueError:            # no stretch resolved yet
+        except case.NoStretch:        # no stretch resolved yet
             continue
     return np.array([m["T"] for m in rows]), np.array([m["rrmse"] for m in rows])
 
@@ -156,10 +156,12 @@ def run(out, quick=False, variants=("implicit",)):
                     label=f"{variant}, l0 = {l0:g} m")
         Ts = T_SEED_CH6 * np.sqrt(G / D)
         for (label, value), mark in zip(SEED_CH6.items(), ("s", "D")):
-            ax.plot([Ts], [value], mark, color="k", label=f"seed Ch. 6, {label}, l0 = 0.025 m")
-        ax.axhline(DEVELOPED_TOLERANCE, color="0.6", lw=0.8, ls=":",
-                   label="threshold at t' = 9.4, l0 = 0.005 m")
-        ax.axvline(case.T_DEVELOPED, color="0.6", lw=0.8)
+            ax.plot([Ts], [value], mark, color="k",
+                    label=f"seed Ch. 6, {label}, l0 = 0.025 m (wave region)")
+        if developed:
+            ax.axhline(DEVELOPED_TOLERANCE, color="0.6", lw=0.8, ls=":",
+                       label="threshold at t' = 9.4, l0 = 0.005 m")
+            ax.axvline(case.T_DEVELOPED, color="0.6", lw=0.8)
         ax.set_xlabel("t' = t sqrt(g/D)")
         ax.set_ylabel("surface RRMSE against Ritter / Chanson\n(developed wave; quick: "
                       "-1 < x' < 2)")

@@ -135,6 +135,10 @@ def compare(results, T: float = T_PROFILE) -> dict:
             "max_error_over_D": float(np.max(np.abs(sim - ref)) / D)}
 
 
+class NoStretch(ValueError):
+    """No stretch of the flume is deep enough to compare (:func:`compare_developed`)."""
+
+
 def compare_developed(results, T: float = T_DEVELOPED, end_margin: float = 10.0,
                       min_depth: float = 2.0) -> dict:
     """Water-surface profile at ``t sqrt(g/D) = T`` (nearest frame) against Chanson's form
@@ -147,14 +151,15 @@ def compare_developed(results, T: float = T_DEVELOPED, end_margin: float = 10.0,
     D, L0, l0 = cfg["water_depth"], cfg["column_length"], cfg["l0"]
     fr = results.at(T * np.sqrt(D / G))
     t = fr.time
-    x = np.arange(L0 + negative_wave_foot(t, D, cfg["slope"]),
+    # the foot passes the back wall near t' = 14.7 (2.3 s in the seed's flume)
+    x = np.arange(max(L0 + negative_wave_foot(t, D, cfg["slope"]), 0.5 * l0),
                   cfg["flume_length"] - end_margin * l0, l0)
     ref = chanson(x - L0, t, D, cfg["slope"])
     keep = ref >= min_depth * l0
     x, ref = x[keep], ref[keep]
     if x.size == 0:
-        raise ValueError(f"no stretch of the flume has Ritter's depth above {min_depth} l0 "
-                         f"at t = {t:.3g} s")
+        raise NoStretch(f"no stretch of the flume has Ritter's depth above {min_depth} l0 "
+                        f"at t = {t:.3g} s")
     sim = surface_profile(fr, l0, x)
     sim = np.where(np.isnan(sim), 0.0, sim)
     return {"t": t, "T": t * np.sqrt(G / D), "x": x.tolist(), "depth": sim.tolist(),

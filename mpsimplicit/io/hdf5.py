@@ -60,7 +60,7 @@ class HDF5Writer:
         self.gauge_points = (np.zeros((0, dim - 1)) if probes is None
                              else np.asarray(probes.gauge_points, float))
         self.probe_radius = 0.0 if probes is None else float(probes.radius)
-        self.front_gauge = "none" if probes is None else probes.front_gauge
+        self.front_gauge = getattr(probes, "front_gauge", "none")
         self.diag = {k: [] for k in DIAGNOSTICS}
         self.samples = []            # (time, pressure (P,), level (G,), front (F,))
         self._frames = []            # xdmf entries of the complete frames
