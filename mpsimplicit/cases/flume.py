@@ -126,11 +126,17 @@ def compare(results, T: float = T_PROFILE) -> dict:
     t = fr.time
     c = np.sqrt(G * D)
     x = np.arange(L0 - c * t, min(L0 + 2 * c * t, cfg["flume_length"]), l0)
-    sim = surface_profile(fr, l0, x)
+    return _against_ritter(fr, cfg, x, chanson(x - L0, t, D, cfg["slope"]))
+
+
+def _against_ritter(frame, cfg: dict, x, ref) -> dict:
+    """The frame's depths at ``x`` (dry: 0) against Ritter's ``ref`` there: the profiles,
+    their RRMSE and the largest error over D."""
+    D = cfg["water_depth"]
+    sim = surface_profile(frame, cfg["l0"], x)
     sim = np.where(np.isnan(sim), 0.0, sim)
-    ref = chanson(x - L0, t, D, cfg["slope"])
-    return {"t": t, "T": t * np.sqrt(G / D), "x": x.tolist(), "depth": sim.tolist(),
-            "reference": ref.tolist(),
+    return {"t": frame.time, "T": frame.time * np.sqrt(G / D), "x": x.tolist(),
+            "depth": sim.tolist(), "reference": ref.tolist(),
             "rrmse": float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2))),
             "max_error_over_D": float(np.max(np.abs(sim - ref)) / D)}
 
@@ -160,12 +166,7 @@ def compare_developed(results, T: float = T_DEVELOPED, end_margin: float = 10.0,
     if x.size == 0:
         raise NoStretch(f"no stretch of the flume has Ritter's depth above {min_depth} l0 "
                         f"at t = {t:.3g} s")
-    sim = surface_profile(fr, l0, x)
-    sim = np.where(np.isnan(sim), 0.0, sim)
-    return {"t": t, "T": t * np.sqrt(G / D), "x": x.tolist(), "depth": sim.tolist(),
-            "reference": ref.tolist(), "x_range": (float(x[0]), float(x[-1])),
-            "rrmse": float(np.sqrt(np.sum((sim - ref) ** 2) / np.sum(ref**2))),
-            "max_error_over_D": float(np.max(np.abs(sim - ref)) / D)}
+    return {**_against_ritter(fr, cfg, x, ref), "x_range": (float(x[0]), float(x[-1]))}
 
 
 def front_against_ritter(results, T: float = T_FRONT) -> dict:
