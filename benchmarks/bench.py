@@ -13,6 +13,10 @@ Cases are fixed and deterministic (lattice initial conditions, no randomness):
   + dummy);
 - ``flume-seed``: the seed thesis's flagship run, flume 7.31 m on a 0.93% slope, column
   3.37 x 0.25 m, ``l0 = 0.005 m`` (about 40k particles);
+- ``seed-channel``: the seed's Ch. 4 open channel (3.6 m, 0.242 m deep at 0.206 m/s,
+  water, a level outlet) at ``l0 = 0.005 m``, about 38k particles: the seed ran it for
+  500 s of flow (6 days there); ``--time-to-solution 20`` measures 20 s and the row
+  projects the 500 s;
 - ``peer-dam-break``: PySPH's 2D dam break (column 1 m x 2 m, tank 4 m wide and 4 m high,
   ``l0 = 0.015 m``), the geometry the peers were timed on.
 
@@ -53,6 +57,11 @@ CASES = {
     "dam-break-160k": dict(case="dam-break", l0=0.146 / 275),
     "flume-seed": dict(case="flume", l0=0.005),
     "custom-disc": dict(case="custom", l0=0.0025),
+    # the seed's Ch. 4 channel at its Run 4 spacing (37,776 particles there), the flow it
+    # ran for 500 s: 3.6 m, 0.242 m deep at 0.206 m/s, water, tailwater held at the end
+    "seed-channel": dict(case="open_channel", length=3.6, inflow_depth=0.242,
+                         inflow_velocity=0.206, outlet_depth=0.242, nu=1e-6, slope=0.0,
+                         l0=0.005, dt_max=0.02, viscous_integration="explicit"),
     "peer-dam-break": dict(case="dam-break", l0=0.015, column_width=1.0, column_height=2.0,
                            tank_width=4.0, tank_height=4.0),
 }
@@ -64,7 +73,7 @@ def _amg_builds(model) -> int:
     return 0 if model.solver is None else model.solver.rebuilds
 
 
-def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
+def _row(name, variant, model, steps, wall, simulated, cg_per_step, builds, amg, first):
     n = model.state.n
     return {
         "case": name, "variant": variant, "n_particles": n,
@@ -73,7 +82,7 @@ def _row(name, variant, model, steps, wall, simulated, its, builds, amg, first):
         "mean_dt_s": simulated / steps, "simulated_s": simulated,
         "wall_s_per_simulated_s": wall / simulated,
         "phases_s": dict(sorted(model.timers.items())),
-        "cg_iterations_per_step": sum(its) / max(len(its), 1),
+        "cg_iterations_per_step": cg_per_step,
         "cg_rtol": None if model.solver is None else model.solver.rtol,
         "amg_builds": amg, "neighbor_builds": builds,
         "first_step_s_incl_compile": first,
@@ -109,7 +118,7 @@ def run_steps(name: str, variant: str, steps: int, warmup: int, overrides=None,
         simulated += dt
         its.append(info.solve.iterations)
     wall = time.perf_counter() - t0
-    return _row(name, variant, model, steps, wall, simulated, its,
+    return _row(name, variant, model, steps, wall, simulated, sum(its) / max(len(its), 1),
                 model.neighbors.builds - builds0, _amg_builds(model) - amg0, first)
 
 
@@ -135,13 +144,26 @@ def run_to(name: str, variant: str, t_end: float, overrides=None) -> dict:
         t0 = time.perf_counter()
         sim.run()
         wall = time.perf_counter() - t0
-        its = [h.solve.iterations for h in sim.history]
-        row = _row(name, variant, model, sim.steps, wall, sim.time, its,
+        row = _row(name, variant, model, sim.steps, wall, sim.time, sim.mean_cg_iterations,
                    model.neighbors.builds, _amg_builds(model), first)
         row["time_to_solution_s"] = t_end
         row["unconverged_solves"] = sim.unconverged
-        row.update(accuracy(case, mpsimplicit.read(path)))
+        res = mpsimplicit.read(path)
+        row.update(accuracy(case, res))
+        row.update(_time_steps(model, res.diagnostics["dt"]))
     return row
+
+
+def _time_steps(model, dt) -> dict:
+    """The time step along the run and which limit set it at the end."""
+    import numpy as np
+
+    limits = {k: float(v) for k, v in model.time_step_limits().items()}
+    return {"dt_min_s": float(dt.min()), "dt_median_s": float(np.median(dt)),
+            "dt_max_s": float(dt.max()),
+            "steps_at_dt_max_share": float(np.mean(
+                dt >= model.time_options.dt_max * (1 - 1e-9))),
+            "dt_limits_at_end_s": limits, "dt_set_by_at_end": min(limits, key=limits.get)}
 
 
 def accuracy(case: str, res) -> dict:
@@ -240,6 +262,12 @@ def main(argv=None):
               f"first step {r['first_step_s_incl_compile']:.1f} s, "
               f"peak RSS {r['peak_rss_mb']:.0f} MB{extra}\n  phases (ms/step): {phases}",
               flush=True)
+        if "dt_set_by_at_end" in r:
+            print(f"  dt {r['dt_min_s']:.3g}..{r['dt_max_s']:.3g} s (median "
+                  f"{r['dt_median_s']:.3g}); at the end set by {r['dt_set_by_at_end']} "
+                  f"({', '.join(f'{k} {v:.3g}' for k, v in r['dt_limits_at_end_s'].items())}"
+                  f"); 500 s of flow would take "
+                  f"{500 * r['wall_s_per_simulated_s'] / 3600:.1f} h", flush=True)
     if args.json:
         with open(args.json, "w") as f:
             json.dump(rows, f, indent=2)

@@ -156,11 +156,10 @@ def _run(args):
     t0 = time.perf_counter()
     sim.run()
     wall = time.perf_counter() - t0
-    its = [h.solve.iterations for h in sim.history]
     report = {"case": name, "file": str(path), "xdmf": str(path.with_suffix(".xdmf")),
               "checkpoint": str(sim.checkpoint_path), "log": str(sim.log_path),
               "steps": sim.steps, "simulated_time_s": sim.time, "wall_time_s": wall,
-              "mean_cg_iterations": sum(its) / max(len(its), 1),
+              "mean_cg_iterations": sim.mean_cg_iterations,
               "unconverged_solves": sim.unconverged, **model.boundaries.counters()}
     try:
         # numbers and records (an open channel's sections), not the series behind them

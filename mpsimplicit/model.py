@@ -258,22 +258,29 @@ class Model:
 
     # -- stepping ----------------------------------------------------------------------------
     def time_step(self) -> float:
-        """The next time step [s]: the fixed ``dt``, or the smallest of the CFL limit, the
-        viscous limit of the largest viscosity any particle can take (none with the
-        implicit viscous term), ``dt_max`` and the limits of the pressure model (the
-        acoustic one), the physics models (the capillary one) and the boundaries."""
+        """The next time step [s]: the fixed ``dt``, or the smallest of
+        :meth:`time_step_limits`."""
+        if self.time_options.dt > 0:
+            return self.time_options.dt
+        return min(self.time_step_limits().values())
+
+    def time_step_limits(self) -> dict:
+        """Each limit on the next step [s] by name: the CFL limit, the viscous limit of the
+        largest viscosity any particle can take (none with the implicit viscous term),
+        ``dt_max``, and the limits of the pressure model (the acoustic one), the physics
+        models (the capillary one) and the boundaries; ``inf`` where one does not apply."""
         t = self.time_options
         rows = np.flatnonzero(self.state.kind == FLUID).astype(np.uint32)
         umax = timestep.max_speed(self.state.u, rows)
         nu = 0.0 if self.viscous.implicit else self.multiphase.viscosity_bound(
             self, self.rheology.viscosity_bound(self))
-        dt = timestep.stable_dt(None, self.l0, nu, t.cfl, t.visc_number, t.dt_max, t.dt,
-                                umax=umax)
-        if t.dt > 0:
-            return dt
-        return min(dt, self.pressure.time_step_limit(self),
-                   *(p.time_step_limit(self) for p in self.physics),
-                   self.boundaries.time_step_limit(self))
+        out = timestep.limits(None, self.l0, nu, t.cfl, t.visc_number, t.dt_max, umax=umax)
+        out.pop("acoustic")
+        out["pressure"] = self.pressure.time_step_limit(self)
+        out["physics"] = min((p.time_step_limit(self) for p in self.physics),
+                             default=np.inf)
+        out["boundaries"] = self.boundaries.time_step_limit(self)
+        return out
 
     def step(self, dt: float):
         """Advance one semi-implicit step; returns :class:`StepInfo`."""

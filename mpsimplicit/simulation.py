@@ -88,7 +88,8 @@ class Simulation:
         self.probes = Probes.from_config(self.config, model.state.dim, model.state)
         self.time = 0.0
         self.steps = 0
-        self.history = []          # StepInfo of every step of this process
+        self.steps_run = 0         # steps taken by this process (a restart counts anew)
+        self.cg_iterations = 0     # their CG iterations, summed
         self.unconverged = 0
         self._leaked_logged = 0
         self.wall_time = 0.0
@@ -255,7 +256,8 @@ class Simulation:
             info = self.model.step(dt)
             self.time += dt
             self.steps += 1
-            self.history.append(info)
+            self.steps_run += 1
+            self.cg_iterations += info.solve.iterations
             frame_stats.append(info)
             self._log_step(log, info)
             self.model.check_health(self.steps, self.time)
@@ -308,6 +310,11 @@ class Simulation:
         for h in list(log.handlers):
             h.close()
             log.removeHandler(h)
+
+    @property
+    def mean_cg_iterations(self) -> float:
+        """CG iterations per step over the steps this process took."""
+        return self.cg_iterations / max(self.steps_run, 1)
 
     def request_stop(self, reason: str = "stop requested"):
         """Stop after the current step, as Ctrl-C does (checkpoint written)."""

@@ -16,6 +16,16 @@ def interior(x, margin):
     return np.flatnonzero(np.all((x >= lo - 1e-12) & (x <= hi + 1e-12), axis=1))
 
 
+def pytest_collection_modifyitems(config, items):
+    """The soak test runs only when its marker is asked for (-m soak)."""
+    if "soak" in (config.getoption("markexpr") or ""):
+        return
+    skip = pytest.mark.skip(reason="the soak test runs only with -m soak (about 25 minutes)")
+    for item in items:
+        if "soak" in item.keywords:
+            item.add_marker(skip)
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)

@@ -26,7 +26,12 @@ def test_run_writes_readable_file(tmp_path):
     assert np.all(d["cg_converged"] == 1)
     with h5py.File(tmp_path / "hydrostatic.h5") as f:   # readable without the package
         assert f["kinds"].attrs["wall"] == 1
-        assert f["steps/000000/x"].attrs["unit"] == "m"
+        assert np.array_equal(f["diagnostics"]["dt"], d["dt"])
+        assert f["frames"]["time"][0] == 0.0 and f["frames"].shape == (len(res),)
+        folder = tmp_path / f.attrs["frames_folder"]
+    n = res[0].x.shape[0]
+    with h5py.File(folder / "000000.h5") as g:
+        assert g["x"].attrs["unit"] == "m" and g["x"].shape[0] == n
 
 
 def test_blow_up_stops_with_diagnostic_and_file_readable(tmp_path):

@@ -64,15 +64,18 @@ def test_compare_report_matches_independent_recomputation(tmp_path):
     for variant in ("implicit", "weakly_compressible"):
         # pressure noise straight from the HDF5 file, with h5py and numpy only
         noises = []
-        with h5py.File(tmp_path / variant / "hydrostatic.h5", "r") as f:
-            for k in sorted(f["steps"]):
-                g = f["steps"][k]
-                if g.attrs["time"] < 0.05 - 1e-12:
-                    continue
+        main = tmp_path / variant / "hydrostatic.h5"
+        with h5py.File(main, "r") as f:
+            folder = main.parent / f.attrs["frames_folder"]
+            times = f["frames"]["time"]
+            steps = f["diagnostics"]["dt"].size
+        for k, t in enumerate(times):
+            if t < 0.05 - 1e-12:
+                continue
+            with h5py.File(folder / f"{k:06d}.h5", "r") as g:
                 fl = g["kind"][()] == 0
                 err = g["p"][()][fl] - 1000 * 9.81 * (0.3 - g["x"][()][fl, 1])
-                noises.append(np.std(err) / (1000 * 9.81 * 0.3))
-            steps = f["diagnostics/dt"].size
+            noises.append(np.std(err) / (1000 * 9.81 * 0.3))
         m = data["variants"][variant]
         assert abs(m["pressure_noise"] - np.mean(noises)) < 1e-12
         assert m["steps"] == steps
