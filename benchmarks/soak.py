@@ -30,7 +30,7 @@ import h5py
 import numpy as np
 
 NAME = "hydrostatic"
-L0 = 0.03                       # 440 particles (200 fluid)
+L0 = 0.03                       # 432 particles
 DT = 1e-3                       # the case's dt_max, which sets its step (still water)
 
 
@@ -178,11 +178,13 @@ def identical(a: Path, b: Path) -> dict:
         name = f"{k:06d}.h5"
         with (h5py.File(a.with_suffix(".frames") / name, "r") as ga,
               h5py.File(b.with_suffix(".frames") / name, "r") as gb):
-            for key in ga:
+            if set(ga) != set(gb):
+                out["differences"].append(f"{name} datasets")
+            for key in set(ga) & set(gb):
                 if not np.array_equal(ga[key][()], gb[key][()]):
                     out["differences"].append(f"{name}/{key}")
-            if ga.attrs["time"] != gb.attrs["time"]:
-                out["differences"].append(f"{name} time")
+            if dict(ga.attrs) != dict(gb.attrs):
+                out["differences"].append(f"{name} attributes")
     return out
 
 

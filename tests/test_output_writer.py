@@ -51,6 +51,58 @@ def test_main_file_survives_a_torn_append(tmp_path):
     assert len(ET.parse(main.with_suffix(".xdmf")).getroot().findall(".//Time")) == 3
 
 
+def _log(w, step, n=1):
+    w.log(time=1e-3 * step, dt=1e-3, cg_iterations=step, cg_residual=1e-9, cg_converged=1,
+          n_unknowns=n, n_surface=0, n_particles=n, removed=0)
+
+
+def test_a_commit_that_fails_part_way_loses_nothing(tmp_path, monkeypatch):
+    """An error inside a commit, after the copy was resized and before its rows were
+    written (as a second Ctrl-C or a full disk could leave it), then the close that
+    follows: NAME.h5 holds every row exactly once, no zero-filled rows."""
+    from mpsimplicit.io import writer as W
+    w, state = _writer(tmp_path)                            # 12 steps, 3 frames
+    real = W._append
+    calls = {"n": 0}
+
+    def torn(ds, rows):
+        calls["n"] += 1
+        if calls["n"] == 2 and len(rows):                   # mid-commit
+            ds.resize(ds.shape[0] + len(rows), axis=0)
+            raise KeyboardInterrupt
+        return real(ds, rows)
+
+    for step in (13, 14):
+        _log(w, step, state.n)
+    monkeypatch.setattr(W, "_append", torn)
+    with pytest.raises(KeyboardInterrupt):
+        w.frame(14, 0.014, state)
+    monkeypatch.setattr(W, "_append", real)
+    _log(w, 15, state.n)
+    w.close("interrupted: SIGINT")
+    res = read(tmp_path / "w.h5")
+    assert res.diagnostics["cg_iterations"].tolist() == list(range(1, 16))
+    assert [fr.step for fr in res] == [4, 8, 12, 14]
+    assert res.times.tolist() == [0.004, 0.008, 0.012, 0.014]
+
+
+def test_a_kill_during_resume_keeps_the_frames_it_lists(tmp_path, monkeypatch):
+    """A resume killed before NAME.h5 names its rebuilt copy (here: an error where it
+    creates the copy) has deleted no frame file NAME.h5 still lists."""
+    from mpsimplicit.io import writer as W
+    _writer(tmp_path, frames=4)
+
+    def killed(*args, **kwargs):
+        raise OSError("killed")
+
+    monkeypatch.setattr(W, "_create", killed)
+    with pytest.raises(OSError):
+        HDF5Writer.resume(tmp_path / "w.h5", frames=2, diagnostics=8, probe_samples=0)
+    monkeypatch.undo()
+    res = read(tmp_path / "w.h5")
+    assert len(res) == 4 and [fr.step for fr in res] == [4, 8, 12, 16]
+
+
 def test_commits_alternate_copies_and_lag_by_one(tmp_path):
     """Each commit appends to the copy NAME.h5 does not name, then names it; the other copy
     holds the previous commit until the next one, so both stay complete files."""

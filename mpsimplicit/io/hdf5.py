@@ -1,8 +1,9 @@
 """HDF5 output: the file layout's names and the reader (layout in docs/output-format.md;
 the writer is :mod:`mpsimplicit.io.writer`).
 
-Frames live in ``<name>.frames/`` (one file each) and the main file links them; a run that
-is killed (even with SIGKILL) leaves a main file that opens and holds every frame written
+Frames live in ``<name>.frames/`` (one file each) and the main file lists them in its
+``/frames`` table (version 3; versions 1-2 linked them under ``/steps``); a run that is
+killed (even with SIGKILL) leaves a main file that opens and lists the frames committed
 before. An XDMF file beside it (``<name>.xdmf``) lets ParaView open the time series.
 """
 from __future__ import annotations
@@ -120,8 +121,8 @@ class Results:
 
     @staticmethod
     def _probes(pg, series) -> dict:
-        none = {"pressure": np.zeros((0, 0)), "level": np.zeros((0, 0))}
-        out = {k: series.get(k, none.get(k, np.zeros(0))) for k, *_ in PROBE_CHANNELS}
+        # a channel with no probes reads as version 2 stored it: shape (0, 0)
+        out = {k: series.get(k, np.zeros((0, 0))) for k, *_ in PROBE_CHANNELS}
         out["front"] = out["front"].reshape(-1) if out["front"].size else np.zeros(0)
         out.update(time=series["time"],
                    front_gauge=str(pg.attrs.get("front_gauge", "none")),

@@ -58,10 +58,12 @@ class _Rows:
         self.a[self.n] = row
         self.n += 1
 
-    def take(self) -> np.ndarray:
-        out = self.a[:self.n].copy()
+    def peek(self) -> np.ndarray:
+        """A copy of the rows recorded so far (they stay recorded until :meth:`clear`)."""
+        return self.a[:self.n].copy()
+
+    def clear(self):
         self.n = 0
-        return out
 
 
 class HDF5Writer:
@@ -95,8 +97,10 @@ class HDF5Writer:
         self.frames_dir = self.path.with_name(self.path.stem + ".frames")
         attrs["frames_folder"] = self.frames_dir.name
         self.attrs, self.layout = attrs, layout
-        if clear and self.frames_dir.exists():
-            shutil.rmtree(self.frames_dir)
+        if clear:         # a new run over an old one: its main file goes before its frames
+            self.path.unlink(missing_ok=True)
+            if self.frames_dir.exists():
+                shutil.rmtree(self.frames_dir)
         self.frames_dir.mkdir(parents=True, exist_ok=True)
         self.copies = [self.frames_dir / ".main-a.h5", self.frames_dir / ".main-b.h5"]
         shapes = channel_shapes(layout, self.dim)
@@ -109,6 +113,7 @@ class HDF5Writer:
         self._rows = {k: _Rows(dt) for k, dt in self.dtypes.items()}
         self._lag = None             # the last commit, not yet in the copy appended next
         self._target = 0             # which copy the next commit appends to
+        self._dirty = False          # a commit to the target failed part-way
         self._counts = {"frames": frames, "diagnostics": 0, "probes/samples": 0}
         self._open = True
 
@@ -163,10 +168,6 @@ class HDF5Writer:
             raise ValueError(f"{path} holds {n_frames} frames but the checkpoint expects "
                              f"{frames}: it is not the output of the checkpointed run")
         self._start(attrs, layout, frames, clear=False)
-        for extra in sorted(self.frames_dir.glob("[0-9]*.h5"))[frames:]:
-            extra.unlink()
-        for torn in self.frames_dir.glob("*.tmp"):        # a frame a kill cut short
-            torn.unlink()
         names = [f"{k:06d}" for k in range(frames)]
         entries = list(self._frame_entries(names))
         tables = {"frames": np.array([(e["time"], e["step"], e["n"]) for e in entries],
@@ -176,6 +177,11 @@ class HDF5Writer:
                                            probe_samples)}
         self._write_copies(tables)
         write_xdmf(self.path.with_suffix(".xdmf"), entries, self.dim)
+        # only now that NAME.h5 and the XDMF list the kept frames alone
+        for extra in sorted(self.frames_dir.glob("[0-9]*.h5"))[frames:]:
+            extra.unlink()
+        for torn in self.frames_dir.glob("*.tmp"):        # a frame a kill cut short
+            torn.unlink()
         return self
 
     def _frame_entries(self, names):
@@ -236,10 +242,16 @@ class HDF5Writer:
     def _commit(self):
         """Append what was recorded since the last commit (and the last commit, which this
         copy has not seen) to the copy ``NAME.h5`` does not name, then point ``NAME.h5``
-        at it."""
+        at it. The rows are let go only then: a commit that fails part-way (an error, a
+        second Ctrl-C) marks its copy, and the next commit starts that copy afresh from
+        the other, complete one, with every row not yet committed."""
         new = {"status": self.attrs["status"],
-               "rows": {k: r.take() for k, r in self._rows.items()}}
+               "rows": {k: r.peek() for k, r in self._rows.items()}}
         target = self.copies[self._target]
+        if self._dirty:
+            _replace_with_copy(self.copies[1 - self._target], target)
+            self._lag = None
+        self._dirty = True
         with h5py.File(target, "r+", locking=False, libver=LIBVER) as f:
             for commit in (self._lag, new):
                 if commit is not None:
@@ -247,6 +259,9 @@ class HDF5Writer:
                     for k, rows in commit["rows"].items():
                         _append(f[k], rows)
         self._point_at(target)
+        self._dirty = False
+        for r in self._rows.values():
+            r.clear()
         self._lag, self._target = new, 1 - self._target
 
     def _point_at(self, copy: Path):
@@ -268,6 +283,14 @@ class HDF5Writer:
             for c in self.copies:
                 c.unlink(missing_ok=True)
             self._open = False
+
+
+def _replace_with_copy(src: Path, dst: Path):
+    """``dst`` becomes a copy of ``src`` as a new file (renamed over ``dst``), so a file
+    that shares ``dst``'s old inode, ``NAME.h5`` among them, is never written."""
+    tmp = dst.with_name(dst.name + ".tmp")
+    shutil.copyfile(src, tmp)
+    os.replace(tmp, dst)
 
 
 def _table(dtype, columns: dict, rows: int) -> np.ndarray:
