@@ -44,8 +44,25 @@ PROBE_CHANNELS = (
 )
 
 
-#: the frames table of a version 3 main file: (name, dtype)
-FRAME_FIELDS = [("time", "f8"), ("step", "i8"), ("n_particles", "i8")]
+#: the frames table of a version 3 main file: name: (dtype, unit, meaning)
+FRAME_FIELDS = {
+    "time": ("f8", "s", "simulated time of the frame"),
+    "step": ("i8", "-", "time steps taken"),
+    "n_particles": ("i8", "-", "particles in the frame"),
+}
+#: the probe samples' time column: (unit, meaning)
+PROBE_TIME = ("s", "sample time")
+
+
+def probe_layout(pg) -> dict:
+    """The probe layout a main file's ``/probes`` group records in its attributes (the
+    sensors and wall loads as JSON text; files older than them read as having none)."""
+    return {"pressure_points": pg.attrs["pressure_points"][()],
+            "gauge_points": pg.attrs["gauge_points"][()],
+            "radius": float(pg.attrs["radius"]),
+            "front_gauge": str(pg.attrs.get("front_gauge", "none")),
+            "sensors": str(pg.attrs.get("sensors", "[]")),
+            "wall_loads": str(pg.attrs.get("wall_loads", "[]"))}
 
 
 def channel_shapes(layout, dim) -> dict:
@@ -124,13 +141,9 @@ class Results:
         # a channel with no probes reads as version 2 stored it: shape (0, 0)
         out = {k: series.get(k, np.zeros((0, 0))) for k, *_ in PROBE_CHANNELS}
         out["front"] = out["front"].reshape(-1) if out["front"].size else np.zeros(0)
-        out.update(time=series["time"],
-                   front_gauge=str(pg.attrs.get("front_gauge", "none")),
-                   sensors=json.loads(str(pg.attrs.get("sensors", "[]"))),
-                   wall_loads=json.loads(str(pg.attrs.get("wall_loads", "[]"))),
-                   pressure_points=pg.attrs["pressure_points"][()],
-                   gauge_points=pg.attrs["gauge_points"][()],
-                   radius=float(pg.attrs["radius"]))
+        layout = probe_layout(pg)
+        out.update(layout, time=series["time"], sensors=json.loads(layout["sensors"]),
+                   wall_loads=json.loads(layout["wall_loads"]))
         return out
 
     def __len__(self):

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..particles import KIND_NAMES
 from .hdf5 import (DIAGNOSTICS, FORMAT, FORMAT_VERSION, FRAME_FIELDS, PROBE_CHANNELS,
-                   channel_shapes, read_series)
+                   PROBE_TIME, channel_shapes, probe_layout, read_series)
 from .xdmf import append_xdmf, write_xdmf
 
 #: rows per chunk of the tables: a commit rewrites the chunks it touches, and fewer,
@@ -104,7 +104,8 @@ class HDF5Writer:
         self.frames_dir.mkdir(parents=True, exist_ok=True)
         self.copies = [self.frames_dir / ".main-a.h5", self.frames_dir / ".main-b.h5"]
         shapes = channel_shapes(layout, self.dim)
-        self.dtypes = {"frames": np.dtype(FRAME_FIELDS),
+        self.dtypes = {"frames": np.dtype([(k, dt) for k, (dt, _, _)
+                                           in FRAME_FIELDS.items()]),
                        "diagnostics": np.dtype([(k, dt) for k, (dt, _, _)
                                                 in DIAGNOSTICS.items()]),
                        "probes/samples": np.dtype(
@@ -156,13 +157,7 @@ class HDF5Writer:
             attrs = {k: (v.item() if isinstance(v, np.generic) else v)
                      for k, v in f.attrs.items()}
             attrs.update(format_version=FORMAT_VERSION, status="running")
-            pg = f["probes"]
-            layout = {"pressure_points": pg.attrs["pressure_points"][()],
-                      "gauge_points": pg.attrs["gauge_points"][()],
-                      "radius": float(pg.attrs["radius"]),
-                      "front_gauge": str(pg.attrs.get("front_gauge", "none")),
-                      "sensors": str(pg.attrs.get("sensors", "[]")),
-                      "wall_loads": str(pg.attrs.get("wall_loads", "[]"))}
+            layout = probe_layout(f["probes"])
             diag, probe, n_frames = read_series(f)
         if n_frames < frames:
             raise ValueError(f"{path} holds {n_frames} frames but the checkpoint expects "
@@ -314,21 +309,15 @@ def _create(path, attrs, layout, dtypes, tables):
         pg = f.create_group("probes")
         for k, v in layout.items():
             pg.attrs[k] = v
-        units = {"frames": {"time": "s", "step": "-", "n_particles": "-"},
-                 "diagnostics": {k: unit for k, (_, unit, _) in DIAGNOSTICS.items()},
-                 "probes/samples": {"time": "s",
-                                    **{k: unit for k, unit, _ in PROBE_CHANNELS}}}
-        meaning = {"frames": {"time": "simulated time of the frame",
-                              "step": "time steps taken",
-                              "n_particles": "particles in the frame"},
-                   "diagnostics": {k: m for k, (_, _, m) in DIAGNOSTICS.items()},
-                   "probes/samples": {"time": "sample time",
-                                      **{k: m for k, _, m in PROBE_CHANNELS}}}
+        docs = {"frames": {k: (u, m) for k, (_, u, m) in FRAME_FIELDS.items()},
+                "diagnostics": {k: (u, m) for k, (_, u, m) in DIAGNOSTICS.items()},
+                "probes/samples": {"time": PROBE_TIME,
+                                   **{k: (u, m) for k, u, m in PROBE_CHANNELS}}}
         for name, dtype in dtypes.items():
             ds = f.create_dataset(name, shape=(0,), maxshape=(None,), dtype=dtype,
                                   chunks=(CHUNK_ROWS,))
-            ds.attrs["units"] = json.dumps({k: units[name][k] for k in dtype.names})
-            ds.attrs["meanings"] = json.dumps({k: meaning[name][k] for k in dtype.names})
+            ds.attrs["units"] = json.dumps({k: docs[name][k][0] for k in dtype.names})
+            ds.attrs["meanings"] = json.dumps({k: docs[name][k][1] for k in dtype.names})
             _append(ds, tables.get(name, ()))
 
 
